@@ -1,0 +1,38 @@
+# sa_add_library(NAME <name> SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
+# One library per module: target sa_<name>, alias sa::<name>, headers under include/.
+function(sa_add_library)
+  cmake_parse_arguments(A "" "NAME" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(sa_${A_NAME} ${A_SOURCES})
+  add_library(sa::${A_NAME} ALIAS sa_${A_NAME})
+  target_include_directories(sa_${A_NAME} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+  target_link_libraries(sa_${A_NAME} PUBLIC ${A_PUBLIC_DEPS} PRIVATE sa::warnings ${A_PRIVATE_DEPS})
+  set_property(GLOBAL APPEND PROPERTY SA_ALL_LIBRARIES sa::${A_NAME})
+endfunction()
+
+# sa_add_test(NAME <name> SOURCES ... [DEPS ...] [LABELS ...] [TIMEOUT s] [RUN_SERIAL])
+# One GoogleTest binary per source file; every test has a timeout.
+function(sa_add_test)
+  cmake_parse_arguments(A "RUN_SERIAL" "NAME;TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
+  if(NOT A_TIMEOUT)
+    set(A_TIMEOUT 120)
+  endif()
+  add_executable(${A_NAME} ${A_SOURCES})
+  target_link_libraries(${A_NAME} PRIVATE ${A_DEPS} sa::warnings GTest::gtest GTest::gtest_main)
+  add_test(NAME ${A_NAME} COMMAND ${A_NAME})
+  set_tests_properties(${A_NAME} PROPERTIES TIMEOUT ${A_TIMEOUT} LABELS "${A_LABELS}"
+    ENVIRONMENT "SA_SOURCE_DIR=${PROJECT_SOURCE_DIR};SA_BINARY_DIR=${PROJECT_BINARY_DIR};SA_BIN=$<TARGET_FILE:sa>")
+  if(A_RUN_SERIAL)
+    set_tests_properties(${A_NAME} PROPERTIES RUN_SERIAL TRUE)
+  endif()
+endfunction()
+
+# Adds every immediate subdirectory that has a CMakeLists.txt, in sorted order.
+function(sa_add_subdirectories)
+  file(GLOB children LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
+  list(SORT children)
+  foreach(child ${children})
+    if(IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${child} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${child}/CMakeLists.txt)
+      add_subdirectory(${child})
+    endif()
+  endforeach()
+endfunction()

@@ -1,0 +1,82 @@
+#pragma once
+// RAII over Cyclone entities and the domain participant.
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <utility>
+
+#include <dds/dds.h>
+
+#include "sa/dds/error.hpp"
+#include "sa/dds/topic_registry.hpp"
+
+namespace sa::dds {
+
+// Owns one dds_entity_t; deletes it (and its children) on destruction. Move-only.
+class Entity {
+ public:
+  Entity() = default;
+  explicit Entity(dds_entity_t e) : e_(e) {}
+  ~Entity() { reset(); }
+  Entity(Entity&& o) noexcept : e_(std::exchange(o.e_, 0)) {}
+  Entity& operator=(Entity&& o) noexcept {
+    if (this != &o) {
+      reset();
+      e_ = std::exchange(o.e_, 0);
+    }
+    return *this;
+  }
+  Entity(const Entity&) = delete;
+  Entity& operator=(const Entity&) = delete;
+  void reset() noexcept {
+    if (e_ > 0) dds_delete(e_);
+    e_ = 0;
+  }
+  dds_entity_t get() const noexcept { return e_; }
+  explicit operator bool() const noexcept { return e_ > 0; }
+
+ private:
+  dds_entity_t e_ = 0;
+};
+
+inline constexpr uint32_t kDefaultDomain = 42;
+
+// How a participant joins its domain.
+struct DomainConfig {
+  uint32_t domain_id = kDefaultDomain;
+  // Loopback only, no multicast, no peers, ephemeral ports: nothing outside this
+  // process can hear it (lockstep runs, tests). Ignores `xml`.
+  bool isolated = false;
+  // Cyclone XML (<CycloneDDS>...</CycloneDDS>) for this domain, e.g. the generated
+  // two-host configuration. Empty: Cyclone defaults / CYCLONEDDS_URI.
+  std::string xml;
+};
+
+// The XML used for isolated domains.
+std::string isolated_domain_xml();
+
+class Participant {
+ public:
+  explicit Participant(const DomainConfig& config = {});
+  explicit Participant(uint32_t domain_id) : Participant(DomainConfig{domain_id, false, {}}) {}
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  dds_entity_t handle() const { return participant_.get(); }
+  uint32_t domain_id() const { return domain_id_; }
+
+  // The topic entity for a registry entry and resolved name, created once.
+  dds_entity_t topic(const TopicInfo& info, const std::string& name);
+
+ private:
+  std::shared_ptr<Entity> domain_;  // keeps an explicitly created domain alive
+  Entity participant_;
+  uint32_t domain_id_;
+  std::mutex mutex_;
+  std::map<std::string, dds_entity_t> topics_;  // owned by the participant entity
+};
+
+}  // namespace sa::dds

@@ -1,0 +1,70 @@
+#include "sa/dds/participant.hpp"
+
+#include <map>
+#include <mutex>
+
+namespace sa::dds {
+namespace {
+
+struct DomainSlot {
+  std::weak_ptr<Entity> entity;
+  std::string xml;
+};
+
+std::mutex& domains_mutex() {
+  static std::mutex m;
+  return m;
+}
+std::map<uint32_t, DomainSlot>& domains() {
+  static std::map<uint32_t, DomainSlot> d;
+  return d;
+}
+
+}  // namespace
+
+std::string isolated_domain_xml() {
+  return "<CycloneDDS><Domain id=\"any\">"
+         "<General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces>"
+         "<AllowMulticast>false</AllowMulticast></General>"
+         "<Discovery><ParticipantIndex>none</ParticipantIndex><Peers></Peers></Discovery>"
+         "</Domain></CycloneDDS>";
+}
+
+Participant::Participant(const DomainConfig& config) : domain_id_(config.domain_id) {
+  const std::string xml = config.isolated ? isolated_domain_xml() : config.xml;
+  if (!xml.empty()) {
+    std::lock_guard lock(domains_mutex());
+    DomainSlot& slot = domains()[domain_id_];
+    domain_ = slot.entity.lock();
+    if (domain_ && slot.xml != xml) {
+      throw sa::RuntimeError("DDS domain " + std::to_string(domain_id_) +
+                             " already exists in this process with a different configuration");
+    }
+    if (!domain_) {
+      const dds_entity_t d = dds_create_domain(domain_id_, xml.c_str());
+      check(d, "dds_create_domain(" + std::to_string(domain_id_) + ")");
+      domain_ = std::make_shared<Entity>(d);
+      slot = DomainSlot{domain_, xml};
+    }
+  }
+  const dds_entity_t p = dds_create_participant(domain_id_, nullptr, nullptr);
+  check(p, "dds_create_participant(domain " + std::to_string(domain_id_) + ")");
+  participant_ = Entity(p);
+}
+
+Participant::~Participant() {
+  participant_.reset();
+  topics_.clear();
+}
+
+dds_entity_t Participant::topic(const TopicInfo& info, const std::string& name) {
+  std::lock_guard lock(mutex_);
+  auto it = topics_.find(name);
+  if (it != topics_.end()) return it->second;
+  const dds_entity_t t = dds_create_topic(participant_.get(), info.descriptor, name.c_str(), nullptr, nullptr);
+  check(t, "dds_create_topic(" + name + ")");
+  topics_[name] = t;
+  return t;
+}
+
+}  // namespace sa::dds

@@ -1,0 +1,95 @@
+#include "sa/dds/topic_registry.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <array>
+#include <vector>
+
+#include "sa/common/error.hpp"
+
+namespace sa::dds {
+
+namespace topics {
+#define SA_TOPIC(id, name, ctype, qos, doc)                                                          \
+  const TopicInfo id##_info{#id, name, "", &ctype##_desc, QosProfile::qos, doc};                     \
+  Topic<ctype> id(std::string_view arg) { return Topic<ctype>{&id##_info, expand(id##_info, arg)}; }
+#include "sa/dds/topics.def"
+#undef SA_TOPIC
+}  // namespace topics
+
+namespace {
+
+const std::vector<TopicInfo>& registry() {
+  static const std::vector<TopicInfo> all = [] {
+    std::vector<TopicInfo> v = {
+#define SA_TOPIC(id, name, ctype, qos, doc) topics::id##_info,
+#include "sa/dds/topics.def"
+#undef SA_TOPIC
+    };
+    for (auto& t : v) t.type_name = t.descriptor->m_typename;
+    return v;
+  }();
+  return all;
+}
+
+size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+    }
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+}  // namespace
+
+std::span<const TopicInfo> all_topics() { return registry(); }
+
+std::string expand(const TopicInfo& info, std::string_view arg) {
+  const auto pos = info.pattern.find("{}");
+  if (pos == std::string_view::npos) return std::string(info.pattern);
+  if (arg.empty()) throw sa::ConfigError("topic '" + std::string(info.pattern) + "' needs a camera name");
+  for (char c : arg) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) {
+      throw sa::ConfigError("camera name '" + std::string(arg) + "' may only contain letters, digits and '_'");
+    }
+  }
+  std::string s(info.pattern);
+  s.replace(pos, 2, arg);
+  return s;
+}
+
+std::optional<std::string> template_argument(const TopicInfo& info, std::string_view name) {
+  const auto pos = info.pattern.find("{}");
+  if (pos == std::string_view::npos) return std::nullopt;
+  const std::string_view prefix = info.pattern.substr(0, pos);
+  const std::string_view suffix = info.pattern.substr(pos + 2);
+  if (name.size() <= prefix.size() + suffix.size()) return std::nullopt;
+  if (name.substr(0, prefix.size()) != prefix) return std::nullopt;
+  if (name.substr(name.size() - suffix.size()) != suffix) return std::nullopt;
+  std::string arg(name.substr(prefix.size(), name.size() - prefix.size() - suffix.size()));
+  if (arg.find('/') != std::string::npos) return std::nullopt;
+  return arg;
+}
+
+const TopicInfo* find_topic(std::string_view name) {
+  for (const auto& t : registry()) {
+    if (t.is_template() ? template_argument(t, name).has_value() : t.pattern == name) return &t;
+  }
+  return nullptr;
+}
+
+std::vector<std::string> near_topic_names(std::string_view name, size_t max) {
+  std::vector<std::pair<size_t, std::string>> scored;
+  for (const auto& t : registry()) scored.emplace_back(edit_distance(name, t.pattern), std::string(t.pattern));
+  std::sort(scored.begin(), scored.end());
+  std::vector<std::string> out;
+  for (size_t i = 0; i < scored.size() && out.size() < max; ++i) out.push_back(scored[i].second);
+  return out;
+}
+
+}  // namespace sa::dds
