@@ -46,14 +46,19 @@ void Params::fail(std::string_view key, const std::string& what) const {
 }
 
 bool Params::has(std::string_view key) const {
-  return node_ && node_.IsMap() && node_[std::string(key)].IsDefined() && !node_[std::string(key)].IsNull();
+  if (!node_ || !node_.IsMap()) return false;
+  const YAML::Node& n = node_;  // const access: operator[] must not insert the key
+  const YAML::Node v = n[std::string(key)];
+  return v.IsDefined() && !v.IsNull();
 }
 
 YAML::Node Params::lookup(std::string_view key) {
   used_.insert(std::string(key));
-  if (!node_ || !node_.IsMap()) return YAML::Node();
-  YAML::Node v = node_[std::string(key)];
-  if (!v.IsDefined() || v.IsNull()) return YAML::Node();
+  // An Undefined node (operator bool false) stands for "absent"; YAML::Node() would be null but defined.
+  if (!node_ || !node_.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
+  const YAML::Node& n = node_;  // const access: operator[] must not insert the key
+  YAML::Node v = n[std::string(key)];
+  if (!v.IsDefined() || v.IsNull()) return YAML::Node(YAML::NodeType::Undefined);
   return v;
 }
 

@@ -1,5 +1,6 @@
 #include "sa/dds/participant.hpp"
 
+#include <cstdlib>
 #include <map>
 #include <mutex>
 
@@ -28,6 +29,23 @@ std::string isolated_domain_xml() {
          "<AllowMulticast>false</AllowMulticast></General>"
          "<Discovery><ParticipantIndex>none</ParticipantIndex><Peers></Peers></Discovery>"
          "</Domain></CycloneDDS>";
+}
+
+std::string loopback_domain_xml() {
+  return "<CycloneDDS><Domain id=\"any\">"
+         "<General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces>"
+         "<AllowMulticast>false</AllowMulticast></General>"
+         "<Discovery><ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>60</MaxAutoParticipantIndex>"
+         "<Peers><Peer Address=\"127.0.0.1\"/></Peers></Discovery>"
+         "</Domain></CycloneDDS>";
+}
+
+DomainConfig default_domain_config(uint32_t domain_id) {
+  DomainConfig c;
+  c.domain_id = domain_id;
+  const char* uri = std::getenv("CYCLONEDDS_URI");
+  if (uri == nullptr || *uri == '\0') c.xml = loopback_domain_xml();
+  return c;
 }
 
 Participant::Participant(const DomainConfig& config) : domain_id_(config.domain_id) {

@@ -14,6 +14,11 @@
 
 namespace sa::dds {
 
+// Cumulative (total_count) reader statuses by handle; 0 if the handle is invalid.
+uint64_t reader_deadline_missed(dds_entity_t reader) noexcept;
+uint64_t reader_samples_lost(dds_entity_t reader) noexcept;
+uint64_t reader_samples_rejected(dds_entity_t reader) noexcept;
+
 template <class T>
 concept HasHeader = requires(T t) { t.header.seq; t.header.stamp_ns; t.header.source; };
 
@@ -34,7 +39,7 @@ class Writer {
   bool write(const T& sample) noexcept {
     const dds_return_t rc = dds_write(writer_.get(), &sample);
     if (rc < 0) {
-      errors_.fetch_add(1, std::memory_order_relaxed);
+      ++errors_;
       return false;
     }
     return true;
@@ -51,7 +56,7 @@ class Writer {
   }
 
   const std::string& topic_name() const { return name_; }
-  uint64_t errors() const { return errors_.load(std::memory_order_relaxed); }
+  uint64_t errors() const { return errors_; }
   uint64_t sequence() const { return seq_; }
   dds_entity_t handle() const { return writer_.get(); }
   explicit operator bool() const { return static_cast<bool>(writer_); }
@@ -67,7 +72,7 @@ class Writer {
   std::string name_;
   char source_[32] = {};
   uint64_t seq_ = 0;
-  std::atomic<uint64_t> errors_{0};
+  uint64_t errors_ = 0;
 };
 
 template <class T>
@@ -94,7 +99,7 @@ class Reader {
       dds_sample_info_t infos[kBatch];
       const dds_return_t n = dds_take(reader_.get(), ptrs, infos, kBatch, kBatch);
       if (n <= 0) {
-        if (n < 0) errors_.fetch_add(1, std::memory_order_relaxed);
+        if (n < 0) ++errors_;
         break;
       }
       for (int i = n - 1; i >= 0; --i) {
@@ -121,7 +126,7 @@ class Reader {
       dds_sample_info_t infos[kBatch];
       const dds_return_t n = dds_take(reader_.get(), ptrs, infos, kBatch, kBatch);
       if (n <= 0) {
-        if (n < 0) errors_.fetch_add(1, std::memory_order_relaxed);
+        if (n < 0) ++errors_;
         break;
       }
       for (int i = 0; i < n; ++i) {
@@ -138,31 +143,16 @@ class Reader {
   }
 
   // Cumulative counts from Cyclone's statuses (cheap; safe to poll at status rate).
-  uint64_t deadline_missed() const {
-    dds_requested_deadline_missed_status_t st{};
-    if (dds_get_requested_deadline_missed_status(reader_.get(), &st) < 0) return deadline_missed_;
-    deadline_missed_ += st.total_count_change;
-    return deadline_missed_;
-  }
-  uint64_t samples_lost() const {
-    dds_sample_lost_status_t st{};
-    if (dds_get_sample_lost_status(reader_.get(), &st) < 0) return samples_lost_;
-    samples_lost_ += st.total_count_change;
-    return samples_lost_;
-  }
-  uint64_t samples_rejected() const {
-    dds_sample_rejected_status_t st{};
-    if (dds_get_sample_rejected_status(reader_.get(), &st) < 0) return samples_rejected_;
-    samples_rejected_ += st.total_count_change;
-    return samples_rejected_;
-  }
+  uint64_t deadline_missed() const { return reader_deadline_missed(reader_.get()); }
+  uint64_t samples_lost() const { return reader_samples_lost(reader_.get()); }
+  uint64_t samples_rejected() const { return reader_samples_rejected(reader_.get()); }
   uint32_t matched_writers() const {
     dds_subscription_matched_status_t st{};
     if (dds_get_subscription_matched_status(reader_.get(), &st) < 0) return 0;
     return st.current_count;
   }
   uint64_t taken() const { return taken_; }
-  uint64_t errors() const { return errors_.load(std::memory_order_relaxed); }
+  uint64_t errors() const { return errors_; }
   const std::string& topic_name() const { return name_; }
   dds_entity_t handle() const { return reader_.get(); }
   explicit operator bool() const { return static_cast<bool>(reader_); }
@@ -171,10 +161,7 @@ class Reader {
   Entity reader_;
   std::string name_;
   uint64_t taken_ = 0;
-  mutable uint64_t deadline_missed_ = 0;
-  mutable uint64_t samples_lost_ = 0;
-  mutable uint64_t samples_rejected_ = 0;
-  std::atomic<uint64_t> errors_{0};
+  uint64_t errors_ = 0;
 };
 
 // Frees the contents of a sample of a type with sequences (not the struct itself).

@@ -57,10 +57,20 @@ struct DomainConfig {
 // The XML used for isolated domains.
 std::string isolated_domain_xml();
 
+// Single-host configuration: loopback interface, no multicast, unicast discovery
+// through 127.0.0.1 with participant indices. Every project process and tool on the
+// host uses it unless CYCLONEDDS_URI is set, so they find each other without
+// sending anything onto a real network.
+std::string loopback_domain_xml();
+
+// The configuration tools and single-host deployments use for `domain_id`:
+// CYCLONEDDS_URI if set (xml left empty), else loopback_domain_xml().
+DomainConfig default_domain_config(uint32_t domain_id);
+
 class Participant {
  public:
   explicit Participant(const DomainConfig& config = {});
-  explicit Participant(uint32_t domain_id) : Participant(DomainConfig{domain_id, false, {}}) {}
+  explicit Participant(uint32_t domain_id) : Participant(default_domain_config(domain_id)) {}
   ~Participant();
   Participant(const Participant&) = delete;
   Participant& operator=(const Participant&) = delete;

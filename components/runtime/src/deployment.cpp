@@ -1,0 +1,313 @@
+#include "sa/runtime/deployment.hpp"
+
+#include <cstdlib>
+#include <fstream>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "sa/common/key_values.hpp"
+
+namespace sa::runtime {
+namespace {
+
+std::string loc(const YAML::Node& n, const std::string& file) { return yaml_location(n, file); }
+
+[[noreturn]] void fail(const YAML::Node& n, const std::string& file, const std::string& what) {
+  throw ConfigError(loc(n, file) + ": " + what);
+}
+
+// Replaces ${name} in every scalar of the tree (in place); unknown names are
+// errors with the scalar's line.
+void substitute(YAML::Node node, const std::map<std::string, std::string>& vars, const std::string& file) {
+  if (node.IsScalar()) {
+    const std::string text = node.Scalar();
+    if (text.find("${") == std::string::npos) return;
+    std::string out;
+    size_t i = 0;
+    while (i < text.size()) {
+      if (text[i] == '$' && i + 1 < text.size() && text[i + 1] == '{') {
+        const size_t end = text.find('}', i);
+        if (end == std::string::npos) fail(node, file, "unterminated ${ in '" + text + "'");
+        const std::string name = text.substr(i + 2, end - i - 2);
+        auto it = vars.find(name);
+        if (it == vars.end()) {
+          std::string known;
+          for (const auto& [k, v] : vars) known += (known.empty() ? "" : ", ") + k;
+          fail(node, file, "unknown variable ${" + name + "} (vars: " + (known.empty() ? "none" : known) + ")");
+        }
+        out += it->second;
+        i = end + 1;
+      } else {
+        out += text[i++];
+      }
+    }
+    node = out;
+    return;
+  }
+  if (node.IsSequence()) {
+    for (size_t i = 0; i < node.size(); ++i) substitute(node[i], vars, file);
+  } else if (node.IsMap()) {
+    for (auto kv : node) {
+      if (kv.first.as<std::string>() != "vars") substitute(kv.second, vars, file);
+    }
+  }
+}
+
+void check_keys(const YAML::Node& map, const std::string& file, const std::string& what,
+                const std::set<std::string>& allowed) {
+  if (!map.IsMap()) fail(map, file, what + " must be a map of key: value");
+  for (const auto& kv : map) {
+    const std::string key = kv.first.as<std::string>();
+    if (allowed.count(key) == 0) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      fail(kv.first, file, "unknown key '" + key + "' in " + what + " (allowed: " + list + ")");
+    }
+  }
+}
+
+std::string scalar(const YAML::Node& n, const std::string& file, const std::string& what) {
+  if (!n.IsScalar()) fail(n, file, what + " must be a single value");
+  return n.as<std::string>();
+}
+
+bool valid_name(const std::string& s) {
+  if (s.empty() || s.size() > 31) return false;
+  for (char c : s) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) return false;
+  }
+  return true;
+}
+
+std::map<std::string, dds::QosProfile, std::less<>> parse_qos_overrides(const YAML::Node& n, const std::string& file) {
+  std::map<std::string, dds::QosProfile, std::less<>> out;
+  if (!n) return out;
+  if (!n.IsMap()) fail(n, file, "qos_overrides must be a map of topic: profile");
+  for (const auto& kv : n) {
+    try {
+      out[kv.first.as<std::string>()] = dds::qos_profile_from_string(scalar(kv.second, file, "QoS profile"));
+    } catch (const ConfigError& e) {
+      fail(kv.second, file, e.what());
+    }
+  }
+  return out;
+}
+
+RestartPolicy parse_restart(const YAML::Node& n, const std::string& file) {
+  const std::string s = scalar(n, file, "restart");
+  if (s == "never") return RestartPolicy::never;
+  if (s == "on-failure") return RestartPolicy::on_failure;
+  if (s == "always") return RestartPolicy::always;
+  fail(n, file, "restart: '" + s + "' must be one of: never, on-failure, always");
+}
+
+template <class T>
+T number(const YAML::Node& n, const std::string& file, const std::string& what) {
+  try {
+    return n.as<T>();
+  } catch (const YAML::Exception&) {
+    fail(n, file, what + " must be a number");
+  }
+}
+
+}  // namespace
+
+uint32_t default_domain() {
+  if (const char* env = std::getenv("SA_DOMAIN")) {
+    char* end = nullptr;
+    const long v = std::strtol(env, &end, 10);
+    if (end != env && *end == '\0' && v >= 0 && v <= 232) return static_cast<uint32_t>(v);
+  }
+  return dds::kDefaultDomain;
+}
+
+std::map<std::string, std::string> parse_overrides(const std::vector<std::string>& items) {
+  std::map<std::string, std::string> out;
+  for (const auto& item : items) {
+    const auto eq = item.find('=');
+    if (eq == std::string::npos || eq == 0) throw ConfigError("--set '" + item + "': expected name=value");
+    out[item.substr(0, eq)] = item.substr(eq + 1);
+  }
+  return out;
+}
+
+const ProcessSpec* DeploymentSpec::find_process(std::string_view n) const {
+  for (const auto& p : processes) {
+    if (p.name == n) return &p;
+  }
+  return nullptr;
+}
+
+const HostSpec* DeploymentSpec::find_host(std::string_view n) const {
+  for (const auto& h : hosts) {
+    if (h.name == n) return &h;
+  }
+  return nullptr;
+}
+
+DeploymentSpec load_deployment(const std::string& path, const std::map<std::string, std::string>& overrides) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError("cannot open deployment file '" + path + "'");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_deployment(ss.str(), path, overrides);
+}
+
+DeploymentSpec parse_deployment(const std::string& raw_text, const std::string& file,
+                                const std::map<std::string, std::string>& overrides) {
+  YAML::Node doc;
+  try {
+    doc = YAML::Load(raw_text);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(file + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
+                      ": YAML syntax error: " + e.msg);
+  }
+  if (!doc.IsMap()) throw ConfigError(file + ": a deployment file must be a YAML map (name:, processes:, ...)");
+  std::map<std::string, std::string> vars;
+  {
+    const YAML::Node& cdoc = doc;
+    if (const YAML::Node v = cdoc["vars"]) {
+      if (!v.IsMap()) fail(v, file, "vars must be a map of name: value");
+      for (const auto& kv : v) vars[kv.first.as<std::string>()] = scalar(kv.second, file, "a var");
+    }
+  }
+  for (const auto& [k, v] : overrides) {
+    if (vars.count(k) == 0) {
+      std::string known;
+      for (const auto& [kk, vv] : vars) known += (known.empty() ? "" : ", ") + kk;
+      throw ConfigError(file + ": --set " + k + ": no such variable in vars: (" + (known.empty() ? "none" : known) +
+                        ")");
+    }
+    vars[k] = v;
+  }
+  substitute(doc, vars, file);
+  const YAML::Node root = doc;
+  YAML::Emitter emitted;
+  emitted << root;
+  const std::string text = emitted.c_str();
+
+  DeploymentSpec d;
+  d.file = file;
+  d.vars = vars;
+  d.domain = default_domain();
+  char hash[17];
+  std::snprintf(hash, sizeof(hash), "%016llx", static_cast<unsigned long long>(fnv1a64(text)));
+  d.content_hash = hash;
+
+  check_keys(root, file, "the deployment",
+             {"name", "description", "executor", "domain", "vars", "lockstep", "realtime", "qos_overrides", "hosts",
+              "processes", "multicast"});
+  if (!root["name"]) throw ConfigError(file + ": missing 'name:'");
+  d.name = scalar(root["name"], file, "name");
+  if (root["description"]) d.description = scalar(root["description"], file, "description");
+  if (root["executor"]) {
+    const std::string e = scalar(root["executor"], file, "executor");
+    if (e == "realtime") {
+      d.executor = ExecutorKind::realtime;
+    } else if (e == "lockstep") {
+      d.executor = ExecutorKind::lockstep;
+    } else {
+      fail(root["executor"], file, "executor: '" + e + "' must be realtime or lockstep");
+    }
+  }
+  if (root["domain"]) {
+    const int dom = number<int>(root["domain"], file, "domain");
+    if (dom < 0 || dom > 232) fail(root["domain"], file, "domain must be in 0..232");
+    if (!std::getenv("SA_DOMAIN")) d.domain = static_cast<uint32_t>(dom);
+  }
+  if (root["multicast"]) d.multicast = root["multicast"].as<bool>();
+  if (const YAML::Node ls = root["lockstep"]) {
+    check_keys(ls, file, "lockstep", {"tick_ms"});
+    if (ls["tick_ms"]) {
+      const double ms = number<double>(ls["tick_ms"], file, "tick_ms");
+      if (!(ms > 0 && ms <= 100)) fail(ls["tick_ms"], file, "tick_ms must be in (0, 100]");
+      d.tick_ns = static_cast<int64_t>(ms * 1e6 + 0.5);
+    }
+  }
+  if (const YAML::Node rt = root["realtime"]) {
+    check_keys(rt, file, "realtime", {"priority", "cpus"});
+    if (rt["priority"]) d.fifo_priority = number<int>(rt["priority"], file, "priority");
+    if (rt["cpus"]) {
+      for (const auto& c : rt["cpus"]) d.cpus.push_back(number<int>(c, file, "cpu"));
+    }
+  }
+  d.qos_overrides = parse_qos_overrides(root["qos_overrides"], file);
+
+  if (const YAML::Node hosts = root["hosts"]) {
+    if (!hosts.IsSequence()) fail(hosts, file, "hosts must be a list");
+    for (const auto& h : hosts) {
+      check_keys(h, file, "a host", {"name", "address", "interface"});
+      HostSpec hs;
+      hs.where = loc(h, file);
+      if (!h["name"]) fail(h, file, "a host needs a name");
+      hs.name = scalar(h["name"], file, "host name");
+      if (h["address"]) hs.address = scalar(h["address"], file, "address");
+      if (h["interface"]) hs.interface = scalar(h["interface"], file, "interface");
+      if (d.find_host(hs.name)) fail(h, file, "duplicate host '" + hs.name + "'");
+      d.hosts.push_back(hs);
+    }
+  }
+
+  const YAML::Node procs = root["processes"];
+  if (!procs || !procs.IsSequence() || procs.size() == 0) {
+    throw ConfigError(file + ": 'processes:' must be a non-empty list");
+  }
+  std::set<std::string> component_names;
+  for (const auto& p : procs) {
+    if (!p.IsMap()) fail(p, file, "a process must be a map (name:, components:)");
+    check_keys(p, file, "a process", {"name", "host", "components", "restart", "max_restarts", "restart_backoff_s",
+                                      "depends_on"});
+    ProcessSpec ps;
+    ps.where = loc(p, file);
+    if (!p["name"]) fail(p, file, "a process needs a name");
+    ps.name = scalar(p["name"], file, "process name");
+    if (!valid_name(ps.name)) fail(p["name"], file, "process name '" + ps.name + "' must be 1-31 of [A-Za-z0-9_-]");
+    if (d.find_process(ps.name)) fail(p["name"], file, "duplicate process '" + ps.name + "'");
+    if (p["host"]) {
+      ps.host = scalar(p["host"], file, "host");
+      if (!d.hosts.empty() && !d.find_host(ps.host)) fail(p["host"], file, "unknown host '" + ps.host + "'");
+    } else if (!d.hosts.empty()) {
+      fail(p, file, "process '" + ps.name + "' needs a host: (the file has a hosts: section)");
+    }
+    if (p["restart"]) ps.restart = parse_restart(p["restart"], file);
+    if (p["max_restarts"]) ps.max_restarts = number<int>(p["max_restarts"], file, "max_restarts");
+    if (p["restart_backoff_s"]) ps.restart_backoff_s = number<double>(p["restart_backoff_s"], file, "backoff");
+    if (p["depends_on"]) {
+      for (const auto& dep : p["depends_on"]) ps.depends_on.push_back(scalar(dep, file, "depends_on"));
+    }
+    const YAML::Node comps = p["components"];
+    if (!comps || !comps.IsSequence() || comps.size() == 0) {
+      fail(p, file, "process '" + ps.name + "' needs a non-empty components: list");
+    }
+    for (const auto& c : comps) {
+      if (!c.IsMap()) fail(c, file, "a component must be a map (type:, params:)");
+      check_keys(c, file, "a component", {"type", "name", "rate_hz", "params", "qos_overrides"});
+      ComponentSpec cs;
+      cs.where = loc(c, file);
+      if (!c["type"]) fail(c, file, "a component needs a type");
+      cs.type = scalar(c["type"], file, "type");
+      cs.name = c["name"] ? scalar(c["name"], file, "name") : cs.type;
+      if (!valid_name(cs.name)) fail(c, file, "component name '" + cs.name + "' must be 1-31 of [A-Za-z0-9_-]");
+      if (!component_names.insert(cs.name).second) fail(c, file, "duplicate component name '" + cs.name + "'");
+      if (c["rate_hz"]) {
+        cs.rate_hz = number<double>(c["rate_hz"], file, "rate_hz");
+        if (!(cs.rate_hz > 0 && cs.rate_hz <= 10000)) fail(c["rate_hz"], file, "rate_hz must be in (0, 10000]");
+      }
+      if (c["params"]) cs.params.reset(c["params"]);
+      if (cs.params && !cs.params.IsMap() && !cs.params.IsNull()) fail(cs.params, file, "params must be a map");
+      cs.qos_overrides = parse_qos_overrides(c["qos_overrides"], file);
+      ps.components.push_back(std::move(cs));
+    }
+    d.processes.push_back(std::move(ps));
+  }
+  for (const auto& p : d.processes) {
+    for (const auto& dep : p.depends_on) {
+      if (!d.find_process(dep)) throw ConfigError(p.where + ": depends_on: unknown process '" + dep + "'");
+      if (dep == p.name) throw ConfigError(p.where + ": a process cannot depend on itself");
+    }
+  }
+  return d;
+}
+
+}  // namespace sa::runtime

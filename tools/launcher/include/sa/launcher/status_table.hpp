@@ -1,0 +1,45 @@
+#pragma once
+// The live view of component health from sa/status, shared by `sa launch` and `sa graph`.
+#include <map>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "sa/dds/endpoint.hpp"
+
+namespace sa::launcher {
+
+struct ComponentHealth {
+  std::string component, type, process, host, state, detail;
+  int pid = 0;
+  double rate_configured_hz = 0, rate_measured_hz = 0, jitter_p50_us = 0, jitter_p99_us = 0, step_p99_us = 0;
+  uint64_t ticks = 0, overruns = 0, deadline_misses = 0;
+  std::vector<std::pair<std::string, int64_t>> counters;
+  std::vector<std::string> writes, reads;
+  int64_t received_mono_ns = 0;  // local receive time (monotonic)
+};
+
+std::string to_string(sa_msg_LifecycleState s);
+ComponentHealth to_health(const sa_msg_ComponentStatus& s);
+
+// Collects the latest status per component from a reader on sa/status.
+class StatusCollector {
+ public:
+  explicit StatusCollector(dds::Participant& p);
+  // Takes new samples; returns how many arrived.
+  int poll();
+  std::map<std::string, ComponentHealth> snapshot() const;
+  dds_entity_t reader_handle() const { return reader_.handle(); }
+
+ private:
+  dds::Reader<sa_msg_ComponentStatus> reader_;
+  mutable std::mutex mutex_;
+  std::map<std::string, ComponentHealth> latest_;
+};
+
+// A fixed-width text table: component, process, host, state, rate, jitter p99, overruns, deadline misses.
+// Components whose status is older than stale_s are marked STALE.
+std::string format_status_table(const std::map<std::string, ComponentHealth>& health, double stale_s = 3.0,
+                                const std::map<std::string, int>& restarts = {});
+
+}  // namespace sa::launcher

@@ -1,0 +1,53 @@
+// sa launch FILE: start a deployment; sa run-process: one process of it (used by launch).
+#include <optional>
+
+#include "sa/launcher/launcher.hpp"
+#include "sa/runtime/deployment.hpp"
+#include "sa/tools/command.hpp"
+
+namespace {
+
+struct LaunchArgs {
+  std::string file;
+  std::vector<std::string> set;
+  double duration_s = 0.0;
+  std::string host;
+  std::string process;
+  double status_s = 5.0;
+};
+
+void setup(CLI::App& app) {
+  auto args = std::make_shared<LaunchArgs>();
+  auto* launch = app.add_subcommand("launch", "Start a deployment (deployment/*.yaml) on this host");
+  launch->add_option("file", args->file, "Deployment file")->required()->check(CLI::ExistingFile);
+  launch->add_option("--set", args->set, "Override a deployment variable: name=value (repeatable)");
+  launch->add_option("--duration", args->duration_s, "Stop after this many seconds (default: until Ctrl-C)");
+  launch->add_option("--host", args->host, "Start the processes of this host (two-host deployments)");
+  launch->add_option("--status-interval", args->status_s, "Seconds between status tables (0: none)");
+  launch->callback([args] {
+    sa::launcher::LaunchOptions o;
+    o.file = args->file;
+    o.vars = sa::runtime::parse_overrides(args->set);
+    if (args->duration_s > 0) o.duration_s = args->duration_s;
+    o.host = args->host;
+    o.status_interval_s = args->status_s;
+    sa::tools::set_exit_code(sa::launcher::launch(o));
+  });
+
+  auto* run = app.add_subcommand("run-process", "Run one process of a deployment in this process (used by launch)");
+  run->group("");  // internal: hidden from --help
+  run->add_option("file", args->file, "Deployment file")->required()->check(CLI::ExistingFile);
+  run->add_option("--process", args->process, "Process name")->required();
+  run->add_option("--set", args->set, "Override a deployment variable: name=value");
+  run->add_option("--duration", args->duration_s, "Stop after this many seconds");
+  run->callback([args] {
+    std::optional<double> d;
+    if (args->duration_s > 0) d = args->duration_s;
+    sa::tools::set_exit_code(
+        sa::launcher::run_process(args->file, args->process, sa::runtime::parse_overrides(args->set), d));
+  });
+}
+
+}  // namespace
+
+SA_COMMAND(launch, 10, setup);
