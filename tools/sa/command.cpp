@@ -32,6 +32,13 @@ CommandRegistrar::CommandRegistrar(std::string_view name, int order, CommandSetu
 void set_exit_code(int c) { code() = c; }
 int exit_code() { return code(); }
 
+CLI::App* ensure_subcommand(CLI::App& parent, const std::string& name, const std::string& description) {
+  for (CLI::App* sub : parent.get_subcommands({})) {
+    if (sub->get_name() == name) return sub;
+  }
+  return parent.add_subcommand(name, description);
+}
+
 void setup_commands(CLI::App& app) {
   auto sorted = entries();
   std::stable_sort(sorted.begin(), sorted.end(), [](const Entry& a, const Entry& b) { return a.order < b.order; });

@@ -1,5 +1,6 @@
 #include "sa/dds/qos.hpp"
 
+#include <cstdlib>
 #include <sstream>
 
 #include "sa/common/error.hpp"

@@ -21,6 +21,10 @@ struct CommandRegistrar {
 void set_exit_code(int code);
 int exit_code();
 
+// The subcommand `name` of `parent`, created if it does not exist yet (several
+// files add to `bench`, `sim`, ...).
+CLI::App* ensure_subcommand(CLI::App& parent, const std::string& name, const std::string& description);
+
 // Runs all registered setups on `app`, in ascending order.
 void setup_commands(CLI::App& app);
 

@@ -1,0 +1,58 @@
+#pragma once
+// Benchmarks behind `sa bench` (not tests: the machines are shared and noisy).
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace sa::bench {
+
+struct LatencySummary {
+  double p50_us = 0, p99_us = 0, mean_us = 0, max_us = 0;
+  uint64_t count = 0;
+  uint64_t lost = 0;
+};
+
+struct RttOptions {
+  uint32_t domain = 0;            // 0: pick a free-looking one
+  double duration_s = 5.0;        // per side (project, then ddsperf)
+  uint64_t warmup = 500;          // round trips discarded at the start
+  std::string self_exe;           // the sa binary (spawns `sa bench rtt-pong`)
+  std::string dds_xml;            // Cyclone configuration for both sides (default: loopback)
+  // Wrap each side in `ip netns exec NS` (two-host measurement); empty: same host.
+  std::string ping_netns, pong_netns;
+};
+
+struct RttResult {
+  LatencySummary project;
+  LatencySummary ddsperf;
+  double project_all_p99_us = 0;  // p99 over every round trip (not per-second aggregated)
+  uint32_t payload_bytes = 0;     // serialized sample size incl. the 4-byte CDR header
+  std::string ddsperf_note;       // how the ddsperf figures were aggregated
+};
+
+// Ping side: leader joint state out, follower joint state back, through sa::dds.
+RttResult run_rtt(const RttOptions& o);
+// Pong side (`sa bench rtt-pong`): echoes until `duration_s` passes without a ping.
+int run_rtt_pong(uint32_t domain, double idle_timeout_s);
+
+struct LoopOptions {
+  double duration_s = 10.0;
+  double rate_hz = 1000.0;
+  int fifo_priority = 0;
+  int cpu = -1;
+  bool anchor = true;             // also run cyclictest for the same duration
+};
+
+struct LoopResult {
+  double jitter_p50_us = 0, jitter_p99_us = 0, jitter_max_us = 0;
+  uint64_t periods = 0, overruns = 0;
+  bool fifo = false;
+  // cyclictest (rt-tests) wake-up latency in the same conditions, if available.
+  std::optional<double> cyclictest_avg_us, cyclictest_max_us;
+  std::string anchor_note;
+};
+
+LoopResult run_loop(const LoopOptions& o);
+
+}  // namespace sa::bench
