@@ -102,7 +102,7 @@ int run_rtt_pong(uint32_t domain, double idle_timeout_s) {
   int64_t last = monotonic_now_ns();
   while (ns_to_s(monotonic_now_ns() - last) < idle_timeout_s) {
     if (ws.wait(DDS_MSECS(100)) == 0) continue;
-    sa_msg_JointState s;
+    sa_msg_JointState s{};
     if (in.take_latest(s) > 0) {
       out.publish(s, s.header.stamp_ns);
       last = monotonic_now_ns();

@@ -1,0 +1,117 @@
+#pragma once
+// Follower control law (SPEC §3), DDS-free. All modes:
+//
+//   tau_c,f = K_q (q_d - q_f) + D_q (dq_d - dq_f) + c_f + g_f
+//           + eta J_b,f^T Lambda2 f_ff                          (shared only)
+//
+// with q_d, dq_d the leader's joint state (after TDPA and the hold/catch-up logic),
+// f_ff the skill wrench in the EE frame and Lambda2 = diag(lambda2) in the EE frame.
+// Feedback for the leader (joint space):
+//   bilateral: tau_fb = s J_b^T f_ext                 shared: tau_fb = s J_b^T (I - Lambda2) f_ext
+//   unilateral: tau_fb = 0
+// with f_ext the (low-passed) external EE wrench in the EE frame and s the feedback scale.
+//
+// Safety (SPEC §8): no fresh leader input within stale_timeout -> hold the position the
+// follower had when input went stale (zero velocity setpoint, same impedance);
+// when input returns the setpoint moves to the leader at most catch_up_speed (no jump);
+// NaN/Inf or out-of-limit leader input is rejected and counted; torques are saturated
+// to tau_max and dtau_max; contact force above force_limit latches a safety stop
+// (hold in place, skill off) until reset().
+#include <cstdint>
+
+#include "sa/robot_model/robot_model.hpp"
+#include "sa/teleop/limits.hpp"
+#include "sa/teleop/mode.hpp"
+#include "sa/teleop/tdpa.hpp"
+
+namespace sa::follower_control {
+
+using robot_model::Jacobian;
+using robot_model::Vector6;
+using robot_model::Vector7;
+
+struct FollowerConfig {
+  teleop::Mode mode = teleop::Mode::bilateral;
+  Vector7 k_q = (Vector7() << 600, 600, 600, 600, 250, 150, 50).finished();  // Nm/rad
+  Vector7 d_q = (Vector7() << 50, 50, 50, 50, 30, 25, 15).finished();        // Nm s/rad
+  Vector6 lambda2 = (Vector6() << 0, 0, 0, 1, 1, 0).finished();             // EE-frame skill selection
+  double feedback_scale = 1.0;
+  double feedback_cutoff_hz = 30.0;  // low-pass on f_ext before feedback; <= 0: none
+  double stale_timeout_s = 0.020;
+  double catch_up_speed = 0.5;       // rad/s, setpoint speed when rejoining the leader
+  double force_limit_n = 80.0;       // |f_ext| above this latches a safety stop
+  teleop::TdpaConfig tdpa{};         // tdpa.enabled is forced off in unilateral mode
+
+  // Throws ConfigError naming the field.
+  void validate() const;
+};
+
+struct FollowerInput {
+  // Follower arm state (from the robot interface).
+  Vector7 q = Vector7::Zero(), dq = Vector7::Zero();
+  Vector6 f_ext = Vector6::Zero();  // external wrench on the EE, EE frame (f, m)
+  // Leader joint state; leader_new: a new sample arrived this tick. The controller
+  // tracks the age of the last accepted sample itself (one dt per step).
+  bool leader_new = false;
+  Vector7 q_leader = Vector7::Zero(), dq_leader = Vector7::Zero(), leader_E_in = Vector7::Zero();
+  // Shared autonomy inputs (latest values).
+  double eta = 0.0;
+  Vector6 f_ff = Vector6::Zero();  // skill wrench, EE frame
+  double dt = 0.001;
+};
+
+enum class FollowerState { waiting, tracking, holding, catching_up, safety_stop };
+
+struct FollowerOutput {
+  Vector7 tau = Vector7::Zero();          // joint torque command (limited)
+  Vector7 tau_feedback = Vector7::Zero(); // for the leader
+  Vector7 q_d = Vector7::Zero(), dq_d = Vector7::Zero();  // setpoint actually tracked
+  Eigen::Isometry3d O_T_EE = Eigen::Isometry3d::Identity();
+  Vector6 ee_velocity_O = Vector6::Zero();
+  Vector6 f_ext_filtered = Vector6::Zero();
+  Vector6 skill_wrench_applied = Vector6::Zero();  // eta Lambda2 f_ff, EE frame
+  FollowerState state = FollowerState::waiting;
+  bool saturated = false;
+  bool input_rejected = false;
+  bool safety_stop_now = false;  // the stop latched on this tick
+};
+
+class FollowerController {
+ public:
+  FollowerController(const robot_model::RobotModel& model, FollowerConfig config);
+
+  // One control period. noexcept, allocation-free.
+  void step(const FollowerInput& in, FollowerOutput& out) noexcept;
+  // Clears a latched safety stop and restarts from holding.
+  void reset() noexcept;
+  void set_config(const FollowerConfig& c) { config_ = c; }
+  const FollowerConfig& config() const { return config_; }
+  const teleop::FollowerPassivity& passivity() const { return tdpa_; }
+
+  uint64_t rejected_inputs() const { return rejected_; }
+  uint64_t stale_events() const { return stale_events_; }
+  uint64_t saturations() const { return limiter_.saturations(); }
+  FollowerState state() const { return state_; }
+
+ private:
+  const robot_model::RobotModel& model_;
+  FollowerConfig config_;
+  robot_model::ModelData data_;
+  teleop::FollowerPassivity tdpa_;
+  teleop::TorqueLimiter limiter_;
+  teleop::LowPass<6> f_ext_filter_;
+  FollowerState state_ = FollowerState::waiting;
+  Vector7 q_hold_ = Vector7::Zero();
+  Vector7 q_setpoint_ = Vector7::Zero();  // used while catching up
+  Vector7 last_q_leader_ = Vector7::Zero(), last_dq_leader_ = Vector7::Zero(), last_E_in_ = Vector7::Zero();
+  bool have_leader_ = false;
+  double leader_age_s_ = 1e9;
+  Vector7 last_feedback_ = Vector7::Zero();  // torque sent back last step (TDPA port force)
+  uint64_t rejected_ = 0;
+  uint64_t stale_events_ = 0;
+  bool first_ = true;
+};
+
+const char* to_string(FollowerState s);
+
+}  // namespace sa::follower_control

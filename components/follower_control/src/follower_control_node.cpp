@@ -1,0 +1,189 @@
+#include "sa/follower_control/follower_control_node.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include "sa/common/key_values.hpp"
+#include "sa/dds/topic_registry.hpp"
+#include "sa/follower_control/follower_controller.hpp"
+#include "sa/robot_interface/robot_interface.hpp"
+#include "sa/sim/task.hpp"
+#include "sa/teleop/params.hpp"
+
+namespace sa::follower_control {
+namespace {
+
+using robot_interface::ArmState;
+
+class FollowerControlNode final : public runtime::Component {
+ public:
+  void configure(runtime::ComponentContext& ctx, Params& p) override {
+    ctx_ = &ctx;
+    FollowerConfig c;
+    c.mode = teleop::mode_from_string(p.get_string("mode", "bilateral", {"unilateral", "bilateral", "shared"}));
+    c.k_q = p.get_vector<7>("k_q", c.k_q, 0.0);
+    c.d_q = p.get_vector<7>("d_q", c.d_q, 0.0);
+    c.lambda2 = p.get_vector<6>("lambda2", c.lambda2, 0.0, 1.0);
+    c.feedback_scale = p.get("feedback_scale", c.feedback_scale, 0.0, 2.0);
+    c.feedback_cutoff_hz = p.get("feedback_cutoff_hz", c.feedback_cutoff_hz, 0.0, 500.0);
+    c.stale_timeout_s = 1e-3 * p.get("stale_timeout_ms", 1e3 * c.stale_timeout_s, 1.0, 10000.0);
+    c.catch_up_speed = p.get("catch_up_speed", c.catch_up_speed, 1e-3, 2.0);
+    c.force_limit_n = p.get("force_limit_n", c.force_limit_n, 1.0, 1000.0);
+    c.tdpa = teleop::read_tdpa(p, c.mode != teleop::Mode::unilateral);
+    link_.configure(teleop::read_link_fault(p));
+    link_.config().validate();
+    const sim::Task task = sim::load_task(p.get_string("task", "C"));
+    const robot_model::Tool tool = task.peg_tool();
+    model_ = std::make_unique<robot_model::RobotModel>(robot_model::panda_description());
+    model_->set_tool(tool.F_T_EE);
+    model_->set_payload(tool.payload);
+    try {
+      controller_ = std::make_unique<FollowerController>(*model_, c);
+    } catch (const ConfigError& e) {
+      throw ConfigError(p.source() + " (" + p.file() + "): " + e.what());
+    }
+    robot_ = robot_interface::make_robot_interface(ctx, p, robot_interface::Side::follower);
+    leader_in_ = ctx.reader(dds::topics::leader_joint_state());
+    eta_in_ = ctx.reader(dds::topics::autonomy_level());
+    skill_in_ = ctx.reader(dds::topics::skill_wrench());
+    joint_out_ = ctx.writer(dds::topics::follower_joint_state());
+    pose_out_ = ctx.writer(dds::topics::follower_ee_pose());
+    wrench_out_ = ctx.writer(dds::topics::follower_ee_wrench());
+    feedback_out_ = ctx.writer(dds::topics::follower_feedback_torque());
+    tdpa_out_ = ctx.writer(dds::topics::follower_tdpa());
+    events_ = ctx.writer(dds::topics::event());
+    ctx.log().info("mode {}, task {}, TDPA {}, link fault {}", teleop::to_string(c.mode), task.name,
+                   c.tdpa.enabled ? "on" : "off", link_.config().active() ? "on" : "off");
+  }
+
+  void step(const runtime::TickInfo& t) noexcept override {
+    if (robot_->read_state(state_)) have_state_ = true;
+    if (!have_state_) return;  // nothing to control yet
+    FollowerInput in;
+    in.dt = t.dt_s;
+    in.q = state_.q;
+    in.dq = state_.dq;
+    in.f_ext = state_.F_ext_K;
+    sa_msg_JointState leader{};
+    if (leader_in_.take_latest(leader) > 0) link_.push(leader, t.now_ns);
+    if (link_.pop_due(t.now_ns, leader)) {
+      in.leader_new = true;
+      in.q_leader = Eigen::Map<const Vector7>(leader.q);
+      in.dq_leader = Eigen::Map<const Vector7>(leader.dq);
+      in.leader_E_in = Eigen::Map<const Vector7>(leader.tdpa_E_in);
+    }
+    sa_msg_AutonomyLevel eta{};
+    if (eta_in_.take_latest(eta) > 0) eta_ = eta.eta;
+    sa_msg_Wrench ff{};
+    if (skill_in_.take_latest(ff) > 0) {
+      f_ff_ << ff.force[0], ff.force[1], ff.force[2], ff.torque[0], ff.torque[1], ff.torque[2];
+    }
+    in.eta = eta_;
+    in.f_ff = f_ff_;
+    const FollowerState before = controller_->state();
+    controller_->step(in, out_);
+    robot_->command_torques(out_.tau, t.now_ns);
+    publish(t.now_ns);
+    report_transition(before, t.now_ns);
+  }
+
+  void report(runtime::StatusReport& r) const noexcept override {
+    r.counter("rejected_inputs", static_cast<int64_t>(controller_->rejected_inputs()));
+    r.counter("stale_events", static_cast<int64_t>(controller_->stale_events()));
+    r.counter("saturations", static_cast<int64_t>(controller_->saturations()));
+    r.counter("rejected_states", static_cast<int64_t>(robot_->rejected_states()));
+    r.counter("link_dropped", static_cast<int64_t>(link_.dropped()));
+    r.detail(to_string(controller_->state()));
+  }
+
+ private:
+  void publish(int64_t now) noexcept {
+    sa_msg_JointState js{};
+    Eigen::Map<Vector7>(js.q) = state_.q;
+    Eigen::Map<Vector7>(js.dq) = state_.dq;
+    Eigen::Map<Vector7>(js.tau_ext) = state_.tau_ext;
+    joint_out_.publish(js, now);
+
+    sa_msg_EePose pose{};
+    Eigen::Map<Eigen::Vector3d>(pose.position) = out_.O_T_EE.translation();
+    const Eigen::Quaterniond qn(out_.O_T_EE.linear());
+    pose.quaternion[0] = qn.x();
+    pose.quaternion[1] = qn.y();
+    pose.quaternion[2] = qn.z();
+    pose.quaternion[3] = qn.w();
+    Eigen::Map<Vector6>(pose.velocity) = out_.ee_velocity_O;
+    pose_out_.publish(pose, now);
+
+    sa_msg_Wrench w{};
+    Eigen::Map<Eigen::Vector3d>(w.force) = state_.F_ext_K.head<3>();
+    Eigen::Map<Eigen::Vector3d>(w.torque) = state_.F_ext_K.tail<3>();
+    wrench_out_.publish(w, now);
+
+    sa_msg_FeedbackTorque fb{};
+    Eigen::Map<Vector7>(fb.tau) = out_.tau_feedback;
+    Eigen::Map<Vector7>(fb.tdpa_E_in) = controller_->passivity().state().E_in;
+    feedback_out_.publish(fb, now);
+
+    sa_msg_PassivityState ps{};
+    const auto& s = controller_->passivity().state();
+    Eigen::Map<Vector7>(ps.energy) = s.W;
+    Eigen::Map<Vector7>(ps.alpha) = s.correction;
+    Eigen::Map<Vector7>(ps.dissipated) = s.dissipated;
+    ps.enabled = controller_->config().tdpa.enabled;
+    tdpa_out_.publish(ps, now);
+  }
+
+  void report_transition(FollowerState before, int64_t now) noexcept {
+    const FollowerState after = controller_->state();
+    if (out_.safety_stop_now) {
+      char detail[128];
+      std::snprintf(detail, sizeof(detail), "reason=contact_force force_n=%.1f limit_n=%.1f",
+                    state_.F_ext_K.head<3>().norm(), controller_->config().force_limit_n);
+      event("safety_stop", detail, state_.F_ext_K.head<3>().norm(), now);
+    } else if (after == FollowerState::holding && before != FollowerState::holding) {
+      event("stale_input", "topic=sa/leader/joint_state action=hold", 0.0, now);
+    } else if (after == FollowerState::catching_up && before == FollowerState::holding) {
+      event("input_resumed", "topic=sa/leader/joint_state action=catch_up", 0.0, now);
+    }
+    if (out_.input_rejected && controller_->rejected_inputs() == 1) {
+      // Warn once, then count (status counter rejected_inputs).
+      event("input_rejected", "topic=sa/leader/joint_state reason=nan_or_out_of_limits", 0.0, now);
+    }
+  }
+
+  void event(const char* kind, const char* detail, double value, int64_t now) noexcept {
+    sa_msg_Event e{};
+    copy_string(e.kind, kind);
+    copy_string(e.detail, detail);
+    e.value = value;
+    events_.publish(e, now);
+  }
+
+  runtime::ComponentContext* ctx_ = nullptr;
+  std::unique_ptr<robot_model::RobotModel> model_;
+  std::unique_ptr<FollowerController> controller_;
+  std::unique_ptr<robot_interface::RobotInterface> robot_;
+  teleop::DelayLine<sa_msg_JointState> link_;
+  dds::Reader<sa_msg_JointState> leader_in_;
+  dds::Reader<sa_msg_AutonomyLevel> eta_in_;
+  dds::Reader<sa_msg_Wrench> skill_in_;
+  dds::Writer<sa_msg_JointState> joint_out_;
+  dds::Writer<sa_msg_EePose> pose_out_;
+  dds::Writer<sa_msg_Wrench> wrench_out_;
+  dds::Writer<sa_msg_FeedbackTorque> feedback_out_;
+  dds::Writer<sa_msg_PassivityState> tdpa_out_;
+  dds::Writer<sa_msg_Event> events_;
+  ArmState state_;
+  bool have_state_ = false;
+  double eta_ = 0.0;
+  Vector6 f_ff_ = Vector6::Zero();
+  FollowerOutput out_;
+};
+
+}  // namespace
+
+void register_components(runtime::ComponentRegistry& r) {
+  r.add({"follower_control", "follower arm controller: joint impedance tracking, skill wrench, feedback, safety",
+         [] { return std::make_unique<FollowerControlNode>(); }});
+}
+
+}  // namespace sa::follower_control

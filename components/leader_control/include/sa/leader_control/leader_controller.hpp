@@ -1,0 +1,94 @@
+#pragma once
+// Leader control law (SPEC §3), DDS-free.
+//
+//   unilateral: tau_c,l = g_l + c_l
+//   bilateral:  tau_c,l = g_l + c_l + tau_d,f
+//   shared:     tau_c,l = J_l^T Lambda1 [K_c (p_d - p_l) - D_c dp_l] + c_l + g_l + tau_d,f
+//
+// tau_d,f is the follower's feedback torque after the leader-side TDPA. The virtual
+// fixture's target keeps the current position and rotates the current orientation by
+// theta = arccos(z_l . z_axis) about a_r = z_l x z_axis (minimal rotation), so the pose
+// error is (0, theta a_r) in O. Lambda1 = diag(lambda1) is expressed in a frame A whose
+// z is the assembly axis; the default (0,0,0,1,1,0) keeps only the two rotations about
+// axes orthogonal to the axis: translation and rotation about the axis stay with the
+// operator. z_axis is the insertion direction in O (default (0, 0, -1): down).
+//
+// Cross-host safety: feedback older than feedback_timeout is dropped (zero torque) at
+// once, so the operator never feels a stale force.
+#include <cstdint>
+
+#include "sa/robot_model/robot_model.hpp"
+#include "sa/teleop/limits.hpp"
+#include "sa/teleop/mode.hpp"
+#include "sa/teleop/tdpa.hpp"
+
+namespace sa::leader_control {
+
+using robot_model::Vector6;
+using robot_model::Vector7;
+
+struct LeaderConfig {
+  teleop::Mode mode = teleop::Mode::bilateral;
+  Eigen::Vector3d assembly_axis{0.0, 0.0, -1.0};                             // insertion direction in O
+  // Fixture gains in the assembly frame (N/m | Nm/rad, N s/m | Nm s/rad); the rotational
+  // stiffness is the vendor Cartesian impedance example's 10 Nm/rad.
+  Vector6 k_c = (Vector6() << 0, 0, 0, 10.0, 10.0, 0).finished();
+  Vector6 d_c = (Vector6() << 0, 0, 0, 1.0, 1.0, 0).finished();
+  Vector6 lambda1 = (Vector6() << 0, 0, 0, 1, 1, 0).finished();             // in the assembly frame
+  double feedback_timeout_s = 0.05;
+  teleop::TdpaConfig tdpa{};  // forced off in unilateral mode
+
+  void validate() const;  // throws ConfigError
+};
+
+struct LeaderInput {
+  Vector7 q = Vector7::Zero(), dq = Vector7::Zero();
+  bool feedback_new = false;
+  Vector7 tau_feedback = Vector7::Zero();  // from the follower
+  Vector7 follower_E_in = Vector7::Zero();
+  double dt = 0.001;
+};
+
+struct LeaderOutput {
+  Vector7 tau = Vector7::Zero();
+  Vector7 tau_feedback_applied = Vector7::Zero();  // after TDPA / timeout
+  Vector6 fixture_wrench_O = Vector6::Zero();      // Lambda1-selected fixture wrench in O
+  Eigen::Isometry3d O_T_EE = Eigen::Isometry3d::Identity();
+  Vector6 ee_velocity_O = Vector6::Zero();
+  double tilt_rad = 0.0;                           // angle between z_l and the assembly axis
+  bool feedback_fresh = false;
+  bool saturated = false;
+};
+
+class LeaderController {
+ public:
+  LeaderController(const robot_model::RobotModel& model, LeaderConfig config);
+  void step(const LeaderInput& in, LeaderOutput& out) noexcept;
+  const teleop::LeaderPassivity& passivity() const { return tdpa_; }
+  const LeaderConfig& config() const { return config_; }
+  uint64_t feedback_losses() const { return feedback_losses_; }
+  uint64_t rejected_feedback() const { return rejected_; }
+
+ private:
+  const robot_model::RobotModel& model_;
+  LeaderConfig config_;
+  Eigen::Matrix3d R_OA_;  // assembly frame A in O (z_A = assembly axis)
+  robot_model::ModelData data_;
+  teleop::LeaderPassivity tdpa_;
+  teleop::TorqueLimiter limiter_;
+  Vector7 last_feedback_ = Vector7::Zero(), last_E_in_ = Vector7::Zero();
+  double feedback_age_s_ = 1e9;
+  bool had_feedback_ = false;
+  bool first_ = true;
+  uint64_t feedback_losses_ = 0;
+  uint64_t rejected_ = 0;
+};
+
+// The virtual fixture's rotation error (axis-angle, O frame) taking z_l onto z_axis
+// by the minimal rotation: theta a_r with a_r = z_l x z_axis / |z_l x z_axis|.
+Eigen::Vector3d minimal_rotation_error(const Eigen::Vector3d& z_l, const Eigen::Vector3d& z_axis) noexcept;
+
+// A rotation whose z column is `axis` (x chosen orthogonal, deterministic).
+Eigen::Matrix3d frame_with_z(const Eigen::Vector3d& axis);
+
+}  // namespace sa::leader_control

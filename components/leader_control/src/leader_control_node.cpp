@@ -1,0 +1,136 @@
+#include "sa/leader_control/leader_control_node.hpp"
+
+#include "sa/common/key_values.hpp"
+#include "sa/dds/topic_registry.hpp"
+#include "sa/leader_control/leader_controller.hpp"
+#include "sa/robot_interface/robot_interface.hpp"
+#include "sa/sim/task.hpp"
+#include "sa/teleop/params.hpp"
+
+namespace sa::leader_control {
+namespace {
+
+class LeaderControlNode final : public runtime::Component {
+ public:
+  void configure(runtime::ComponentContext& ctx, Params& p) override {
+    LeaderConfig c;
+    c.mode = teleop::mode_from_string(p.get_string("mode", "bilateral", {"unilateral", "bilateral", "shared"}));
+    c.assembly_axis = p.get_vector<3>("assembly_axis", c.assembly_axis);
+    c.k_c = p.get_vector<6>("k_c", c.k_c, 0.0, 1e5);
+    c.d_c = p.get_vector<6>("d_c", c.d_c, 0.0, 1e4);
+    c.lambda1 = p.get_vector<6>("lambda1", c.lambda1, 0.0, 1.0);
+    c.feedback_timeout_s = 1e-3 * p.get("feedback_timeout_ms", 1e3 * c.feedback_timeout_s, 1.0, 10000.0);
+    c.tdpa = teleop::read_tdpa(p, c.mode != teleop::Mode::unilateral);
+    link_.configure(teleop::read_link_fault(p));
+    link_.config().validate();
+    // The leader holds a virtual copy of the follower's tool so that both arms' EE frames agree.
+    const sim::Task task = sim::load_task(p.get_string("task", "C"));
+    const robot_model::Tool tool = task.peg_tool();
+    model_ = std::make_unique<robot_model::RobotModel>(robot_model::panda_description());
+    model_->set_tool(tool.F_T_EE);
+    model_->set_payload(p.get_bool("virtual_payload", false) ? tool.payload : robot_model::LinkInertia{});
+    try {
+      controller_ = std::make_unique<LeaderController>(*model_, c);
+    } catch (const ConfigError& e) {
+      throw ConfigError(p.source() + " (" + p.file() + "): " + e.what());
+    }
+    robot_ = robot_interface::make_robot_interface(ctx, p, robot_interface::Side::leader);
+    feedback_in_ = ctx.reader(dds::topics::follower_feedback_torque());
+    joint_out_ = ctx.writer(dds::topics::leader_joint_state());
+    pose_out_ = ctx.writer(dds::topics::leader_ee_pose());
+    tdpa_out_ = ctx.writer(dds::topics::leader_tdpa());
+    events_ = ctx.writer(dds::topics::event());
+    ctx.log().info("mode {}, TDPA {}, fixture {}", teleop::to_string(c.mode), c.tdpa.enabled ? "on" : "off",
+                   c.mode == teleop::Mode::shared ? "on" : "off");
+  }
+
+  void step(const runtime::TickInfo& t) noexcept override {
+    if (robot_->read_state(state_)) have_state_ = true;
+    if (!have_state_) return;
+    LeaderInput in;
+    in.dt = t.dt_s;
+    in.q = state_.q;
+    in.dq = state_.dq;
+    sa_msg_FeedbackTorque fb{};
+    if (feedback_in_.take_latest(fb) > 0) link_.push(fb, t.now_ns);
+    if (link_.pop_due(t.now_ns, fb)) {
+      in.feedback_new = true;
+      in.tau_feedback = Eigen::Map<const Vector7>(fb.tau);
+      in.follower_E_in = Eigen::Map<const Vector7>(fb.tdpa_E_in);
+    }
+    const bool was_fresh = out_.feedback_fresh;
+    controller_->step(in, out_);
+    robot_->command_torques(out_.tau, t.now_ns);
+
+    sa_msg_JointState js{};
+    Eigen::Map<Vector7>(js.q) = state_.q;
+    Eigen::Map<Vector7>(js.dq) = state_.dq;
+    Eigen::Map<Vector7>(js.tau_ext) = state_.tau_ext;
+    Eigen::Map<Vector7>(js.tdpa_E_in) = controller_->passivity().state().E_in;
+    joint_out_.publish(js, t.now_ns);
+
+    sa_msg_EePose pose{};
+    Eigen::Map<Eigen::Vector3d>(pose.position) = out_.O_T_EE.translation();
+    const Eigen::Quaterniond qn(out_.O_T_EE.linear());
+    pose.quaternion[0] = qn.x();
+    pose.quaternion[1] = qn.y();
+    pose.quaternion[2] = qn.z();
+    pose.quaternion[3] = qn.w();
+    Eigen::Map<Vector6>(pose.velocity) = out_.ee_velocity_O;
+    pose_out_.publish(pose, t.now_ns);
+
+    sa_msg_PassivityState ps{};
+    const auto& s = controller_->passivity().state();
+    Eigen::Map<Vector7>(ps.energy) = s.W;
+    Eigen::Map<Vector7>(ps.alpha) = s.correction;
+    Eigen::Map<Vector7>(ps.dissipated) = s.dissipated;
+    ps.enabled = controller_->config().tdpa.enabled;
+    tdpa_out_.publish(ps, t.now_ns);
+
+    if (was_fresh && !out_.feedback_fresh) event("feedback_lost", "topic=sa/follower/feedback_torque action=zero", t.now_ns);
+    if (!was_fresh && out_.feedback_fresh && seen_feedback_) event("feedback_resumed", "topic=sa/follower/feedback_torque", t.now_ns);
+    seen_feedback_ = seen_feedback_ || out_.feedback_fresh;
+  }
+
+  void report(runtime::StatusReport& r) const noexcept override {
+    r.counter("feedback_losses", static_cast<int64_t>(controller_->feedback_losses()));
+    r.counter("rejected_feedback", static_cast<int64_t>(controller_->rejected_feedback()));
+    r.counter("link_dropped", static_cast<int64_t>(link_.dropped()));
+    if (controller_->config().mode == teleop::Mode::unilateral) {
+      r.detail("unilateral (no feedback)");
+    } else {
+      r.detail(out_.feedback_fresh ? "feedback ok" : (seen_feedback_ ? "FOLLOWER LOST: feedback zero" : "waiting for follower"));
+    }
+  }
+
+ private:
+  void event(const char* kind, const char* detail, int64_t now) noexcept {
+    sa_msg_Event e{};
+    copy_string(e.kind, kind);
+    copy_string(e.detail, detail);
+    events_.publish(e, now);
+  }
+
+  std::unique_ptr<robot_model::RobotModel> model_;
+  std::unique_ptr<LeaderController> controller_;
+  std::unique_ptr<robot_interface::RobotInterface> robot_;
+  teleop::DelayLine<sa_msg_FeedbackTorque> link_;
+  dds::Reader<sa_msg_FeedbackTorque> feedback_in_;
+  dds::Writer<sa_msg_JointState> joint_out_;
+  dds::Writer<sa_msg_EePose> pose_out_;
+  dds::Writer<sa_msg_PassivityState> tdpa_out_;
+  dds::Writer<sa_msg_Event> events_;
+  robot_interface::ArmState state_;
+  bool have_state_ = false;
+  bool seen_feedback_ = false;
+  LeaderOutput out_;
+};
+
+}  // namespace
+
+void register_components(runtime::ComponentRegistry& r) {
+  r.add({"leader_control", "leader arm controller: gravity/Coriolis compensation, feedback, virtual fixture",
+         [] { return std::make_unique<LeaderControlNode>(); }});
+}
+
+}  // namespace sa::leader_control

@@ -1,0 +1,103 @@
+#include "sa/leader_control/leader_controller.hpp"
+
+#include <cmath>
+
+#include "sa/common/error.hpp"
+
+namespace sa::leader_control {
+
+void LeaderConfig::validate() const {
+  if (!(assembly_axis.norm() > 1e-9)) throw ConfigError("assembly_axis must be a non-zero vector");
+  for (int i = 0; i < 6; ++i) {
+    if (k_c[i] < 0 || d_c[i] < 0) throw ConfigError("k_c and d_c entries must be >= 0");
+    if (lambda1[i] < 0 || lambda1[i] > 1) throw ConfigError("lambda1 entries must be in [0, 1]");
+  }
+  if (!(feedback_timeout_s > 0)) throw ConfigError("feedback_timeout_s must be > 0");
+}
+
+Eigen::Matrix3d frame_with_z(const Eigen::Vector3d& axis) {
+  const Eigen::Vector3d z = axis.normalized();
+  // Any x orthogonal to z; pick the base axis least aligned with z for conditioning.
+  Eigen::Vector3d helper = std::abs(z.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+  const Eigen::Vector3d x = (helper - helper.dot(z) * z).normalized();
+  Eigen::Matrix3d R;
+  R.col(0) = x;
+  R.col(1) = z.cross(x);
+  R.col(2) = z;
+  return R;
+}
+
+Eigen::Vector3d minimal_rotation_error(const Eigen::Vector3d& z_l, const Eigen::Vector3d& z_axis) noexcept {
+  const Eigen::Vector3d a = z_l.normalized(), b = z_axis.normalized();
+  const Eigen::Vector3d cross = a.cross(b);
+  const double s = cross.norm();
+  const double theta = std::acos(std::clamp(a.dot(b), -1.0, 1.0));
+  if (s < 1e-12) {
+    if (a.dot(b) > 0) return Eigen::Vector3d::Zero();
+    // Antiparallel: any axis orthogonal to z_l; the fixture is meant for small tilts anyway.
+    return theta * frame_with_z(a).col(0);
+  }
+  return theta * cross / s;
+}
+
+LeaderController::LeaderController(const robot_model::RobotModel& model, LeaderConfig config)
+    : model_(model), config_(config), tdpa_(config.tdpa), limiter_(model.limits()) {
+  config_.validate();
+  if (config_.mode == teleop::Mode::unilateral) config_.tdpa.enabled = false;
+  tdpa_ = teleop::LeaderPassivity(config_.tdpa);
+  R_OA_ = frame_with_z(config_.assembly_axis);
+}
+
+void LeaderController::step(const LeaderInput& in, LeaderOutput& out) noexcept {
+  const double dt = in.dt;
+  model_.update(in.q, in.dq, data_);
+  if (first_) {
+    limiter_.reset(data_.g + data_.c);
+    first_ = false;
+  }
+  out.O_T_EE = data_.O_T[robot_model::kDof + 1];
+  out.ee_velocity_O = data_.J_O * in.dq;
+  const Eigen::Vector3d z_l = out.O_T_EE.linear().col(2);
+  out.tilt_rad = std::acos(std::clamp(z_l.dot(config_.assembly_axis.normalized()), -1.0, 1.0));
+
+  // Feedback: accept finite samples, drop everything once it is older than the timeout.
+  if (in.feedback_new) {
+    if (teleop::all_finite(in.tau_feedback.data(), 7) && teleop::all_finite(in.follower_E_in.data(), 7)) {
+      last_feedback_ = in.tau_feedback;
+      last_E_in_ = in.follower_E_in;
+      feedback_age_s_ = 0.0;
+      had_feedback_ = true;
+    } else {
+      ++rejected_;
+    }
+  }
+  out.feedback_fresh = had_feedback_ && feedback_age_s_ <= config_.feedback_timeout_s;
+  if (had_feedback_ && !out.feedback_fresh && feedback_age_s_ - dt <= config_.feedback_timeout_s) ++feedback_losses_;
+  feedback_age_s_ += dt;
+
+  Vector7 tau = data_.g + data_.c;
+  out.tau_feedback_applied.setZero();
+  if (config_.mode != teleop::Mode::unilateral && out.feedback_fresh) {
+    out.tau_feedback_applied = tdpa_.step(last_feedback_, in.dq, last_E_in_, dt);
+    tau += out.tau_feedback_applied;
+  }
+
+  out.fixture_wrench_O.setZero();
+  if (config_.mode == teleop::Mode::shared) {
+    // Pose error: position target = current position; orientation = minimal rotation onto the axis.
+    Vector6 e;
+    e.head<3>().setZero();
+    e.tail<3>() = minimal_rotation_error(z_l, config_.assembly_axis);
+    // Gains and selection act in the assembly frame A (z_A = assembly axis).
+    const Eigen::Matrix3d R_AO = R_OA_.transpose();
+    Vector6 e_A, v_A;
+    e_A << R_AO * e.head<3>(), R_AO * e.tail<3>();
+    v_A << R_AO * out.ee_velocity_O.head<3>(), R_AO * out.ee_velocity_O.tail<3>();
+    const Vector6 w_A = config_.lambda1.cwiseProduct(config_.k_c.cwiseProduct(e_A) - config_.d_c.cwiseProduct(v_A));
+    out.fixture_wrench_O << R_OA_ * w_A.head<3>(), R_OA_ * w_A.tail<3>();
+    tau += data_.J_O.transpose() * out.fixture_wrench_O;
+  }
+  out.tau = limiter_.apply(tau, dt, out.saturated);
+}
+
+}  // namespace sa::leader_control

@@ -1,0 +1,158 @@
+#include "sa/follower_sim/follower_sim_node.hpp"
+
+#include <cmath>
+
+#include "sa/common/key_values.hpp"
+#include "sa/dds/topic_registry.hpp"
+#include "sa/follower_sim/start_pose.hpp"
+#include "sa/sim/follower_scene.hpp"
+#include "sa/sim/sensing.hpp"
+
+namespace sa::follower_sim {
+namespace {
+
+using robot_model::Vector6;
+using robot_model::Vector7;
+
+void fill_task(const sim::Task& task, sa_msg_TaskDescription& t) {
+  copy_string(t.name, task.name);
+  switch (task.shape) {
+    case sim::Shape::kCircle: t.shape = sa_msg_SHAPE_CIRCLE; break;
+    case sim::Shape::kRectangle: t.shape = sa_msg_SHAPE_RECTANGLE; break;
+    case sim::Shape::kHexagon: t.shape = sa_msg_SHAPE_HEXAGON; break;
+  }
+  t.peg_size[0] = task.peg_size[0];
+  t.peg_size[1] = task.peg_size[1];
+  t.peg_length = task.peg_length;
+  t.clearance = task.clearance;
+  t.hole_depth = task.hole_depth;
+  t.success_depth = task.success_depth;
+  Eigen::Map<Eigen::Vector3d>(t.hole_position) = task.O_T_H.translation();
+  const Eigen::Quaterniond q(task.O_T_H.linear());
+  t.hole_quaternion[0] = q.x();
+  t.hole_quaternion[1] = q.y();
+  t.hole_quaternion[2] = q.z();
+  t.hole_quaternion[3] = q.w();
+  t.friction = task.friction;
+}
+
+class FollowerSimNode final : public runtime::Component {
+ public:
+  void configure(runtime::ComponentContext& ctx, Params& p) override {
+    const sim::Task task = sim::load_task(p.get_string("task", "C"));
+    const StartPose start = StartPose::from_params(p);
+    sim::FollowerSceneConfig sc;
+    Params st = p.sub("stepper");
+    const std::string type = st.get_string("type", "step", {"step", "quick"});
+    sc.stepper.type = type == "step" ? sim::Stepper::kStep : sim::Stepper::kQuickStep;
+    sc.stepper.substeps = static_cast<int>(st.get_int("substeps", sc.stepper.substeps, 1, 100));
+    sc.stepper.quick_iterations = static_cast<int>(st.get_int("quick_iterations", sc.stepper.quick_iterations, 1, 1000));
+    st.finish();
+    sc.stepper.control_period = 1.0 / ctx.rate_hz();
+    if (p.get_bool("joint_friction", false)) {
+      sc.joint_friction = sim::panda_friction();
+      sc.joint_friction.enabled = true;
+    }
+    const double friction = p.get("friction", -1.0, -1.0, 2.0);
+    if (friction >= 0) sc.contact.friction = friction;
+    Params sp = p.sub("sensing");
+    sim::SensingConfig sensing = p.get_bool("noiseless", false) ? sim::SensingConfig::noiseless()
+                                                                : sim::SensingConfig::from_params(sp);
+    sp.finish();
+    scene_ = std::make_unique<sim::FollowerScene>(task, sc);
+    sensing_ = std::make_unique<sim::SensingModel>(sensing, sc.stepper.control_period);
+    q0_ = start_configuration(task, start);
+    scene_->set_q(q0_);
+
+    command_in_ = ctx.reader(dds::topics::follower_torque_command());
+    state_out_ = ctx.writer(dds::topics::follower_robot_state());
+    truth_out_ = ctx.writer(dds::topics::ground_truth());
+    task_out_ = ctx.writer(dds::topics::task());
+    sa_msg_TaskDescription t{};
+    fill_task(task, t);
+    task_out_.publish(t, ctx.clock().now_ns());
+    ctx.log().info("task {} ({}), {} substeps of {} per tick, start {:.0f},{:.0f},{:.0f} mm above the hole", task.name,
+                   task.description, sc.stepper.substeps, type == "step" ? "dWorldStep" : "dWorldQuickStep",
+                   1e3 * start.offset_H.x(), 1e3 * start.offset_H.y(), 1e3 * start.offset_H.z());
+  }
+
+  void step(const runtime::TickInfo& t) noexcept override {
+    sa_msg_JointTorque cmd{};
+    if (command_in_.take_latest(cmd) > 0) {
+      const Vector7 tau = Eigen::Map<const Vector7>(cmd.tau);
+      if (tau.allFinite()) {
+        tau_ = tau;
+        released_ = true;
+      } else {
+        ++rejected_;
+      }
+    }
+    if (released_) {
+      scene_->tick(tau_);
+    } else {
+      scene_->set_q(q0_);  // brakes: hold the start configuration until a controller commands
+    }
+    ++ticks_;
+    publish(t.now_ns);
+  }
+
+  void report(runtime::StatusReport& r) const noexcept override {
+    r.counter("rejected_commands", static_cast<int64_t>(rejected_));
+    r.counter("depth_um", static_cast<int64_t>(1e6 * scene_->ground_truth().insertion_depth));
+    r.counter("contacts", scene_->ground_truth().contact_count);
+    r.detail(released_ ? "running" : "brakes on (no torque command yet)");
+  }
+
+ private:
+  void publish(int64_t now) noexcept {
+    const sim::RobotTruth& rt = scene_->robot();
+    sim::SensingInput in{rt.q, rt.dq, rt.tau_J, rt.tau_ext, rt.J_EE};
+    sensing_->update(in, sensed_);
+    sa_msg_RobotState s{};
+    Eigen::Map<Vector7>(s.q) = sensed_.q;
+    Eigen::Map<Vector7>(s.dq) = sensed_.dq;
+    Eigen::Map<Vector7>(s.tau_J) = sensed_.tau_J;
+    Eigen::Map<Vector7>(s.tau_ext) = sensed_.tau_ext;
+    Eigen::Map<Vector6>(s.F_ext_K) = sensed_.F_ext_K;
+    state_out_.publish(s, now);
+
+    const sim::GroundTruth& g = scene_->ground_truth();
+    sa_msg_GroundTruth gt{};
+    Eigen::Map<Eigen::Vector3d>(gt.peg_position_H) = g.H_T_P.translation();
+    const Eigen::Quaterniond q(g.H_T_P.linear());
+    gt.peg_quaternion_H[0] = q.x();
+    gt.peg_quaternion_H[1] = q.y();
+    gt.peg_quaternion_H[2] = q.z();
+    gt.peg_quaternion_H[3] = q.w();
+    gt.insertion_depth = g.insertion_depth;
+    gt.lateral_offset = g.lateral_offset;
+    gt.tilt = g.tilt;
+    Eigen::Map<Eigen::Vector3d>(gt.contact_force) = g.contact_force_O;
+    gt.contact_force_norm = g.contact_force_norm;
+    gt.contact_count = static_cast<uint32_t>(g.contact_count);
+    gt.max_penetration = g.max_penetration;
+    gt.inserted = g.inserted;
+    truth_out_.publish(gt, now);
+  }
+
+  std::unique_ptr<sim::FollowerScene> scene_;
+  std::unique_ptr<sim::SensingModel> sensing_;
+  sim::SensingOutput sensed_;
+  Vector7 q0_ = Vector7::Zero();
+  Vector7 tau_ = Vector7::Zero();
+  bool released_ = false;
+  uint64_t ticks_ = 0, rejected_ = 0;
+  dds::Reader<sa_msg_JointTorque> command_in_;
+  dds::Writer<sa_msg_RobotState> state_out_;
+  dds::Writer<sa_msg_GroundTruth> truth_out_;
+  dds::Writer<sa_msg_TaskDescription> task_out_;
+};
+
+}  // namespace
+
+void register_components(runtime::ComponentRegistry& r) {
+  r.add({"follower_sim", "ODE follower arm with the task's peg and hole fixture",
+         [] { return std::make_unique<FollowerSimNode>(); }});
+}
+
+}  // namespace sa::follower_sim

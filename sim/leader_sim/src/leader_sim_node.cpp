@@ -1,0 +1,113 @@
+#include <cmath>
+
+#include "sa/dds/topic_registry.hpp"
+#include "sa/follower_sim/start_pose.hpp"
+#include "sa/leader_sim/leader_arm_scene.hpp"
+#include "sa/leader_sim/leader_sim_node.hpp"
+#include "sa/robot_model/robot_model.hpp"
+#include "sa/sim/sensing.hpp"
+
+namespace sa::leader_sim {
+
+std::unique_ptr<runtime::Component> make_scripted_hand();
+
+namespace {
+
+class LeaderSimNode final : public runtime::Component {
+ public:
+  void configure(runtime::ComponentContext& ctx, Params& p) override {
+    const sim::Task task = sim::load_task(p.get_string("task", "C"));
+    const follower_sim::StartPose start = follower_sim::StartPose::from_params(p);
+    const int substeps = static_cast<int>(p.get_int("substeps", 2, 1, 100));
+    sim::JointFriction friction;
+    if (p.get_bool("joint_friction", false)) {
+      friction = sim::panda_friction();
+      friction.enabled = true;
+    }
+    // Same arm and (virtual) tool frame as the follower, without the peg's mass: the
+    // leader carries only a handle (the vendor hand's mass stands for it).
+    robot_model::RobotDescription d = robot_model::panda_description();
+    const robot_model::Tool tool = task.peg_tool();
+    d.F_T_EE = tool.F_T_EE;
+    d.payload = robot_model::LinkInertia{};
+    description_ = d;
+    scene_ = std::make_unique<LeaderArmScene>(d, substeps, 1.0 / ctx.rate_hz(), friction);
+    q0_ = follower_sim::start_configuration(task, start);
+    scene_->set_q(q0_);
+    model_ = std::make_unique<robot_model::RobotModel>(d);
+    Params sp = p.sub("sensing");
+    sensing_ = std::make_unique<sim::SensingModel>(
+        p.get_bool("noiseless", false) ? sim::SensingConfig::noiseless() : sim::SensingConfig::from_params(sp),
+        1.0 / ctx.rate_hz());
+    sp.finish();
+    command_in_ = ctx.reader(dds::topics::leader_torque_command());
+    hand_in_ = ctx.reader(dds::topics::leader_hand_wrench());
+    state_out_ = ctx.writer(dds::topics::leader_robot_state());
+  }
+
+  void step(const runtime::TickInfo& t) noexcept override {
+    sa_msg_JointTorque cmd{};
+    if (command_in_.take_latest(cmd) > 0) {
+      const Vector7 tau = Eigen::Map<const Vector7>(cmd.tau);
+      if (tau.allFinite()) {
+        tau_ = tau;
+        released_ = true;
+      }
+    }
+    sa_msg_Wrench w{};
+    if (hand_in_.take_latest(w) > 0) {
+      Vector6 h;
+      h << w.force[0], w.force[1], w.force[2], w.torque[0], w.torque[1], w.torque[2];
+      if (h.allFinite()) hand_ = h;
+    }
+    Vector7 q, dq;
+    if (released_) {
+      scene_->tick(tau_, hand_);
+    } else {
+      scene_->set_q(q0_);
+    }
+    scene_->state(q, dq);
+    model_->jacobians(q, data_);
+    // What the arm's torque sensing sees of the hand: tau_ext = J_O^T w_O.
+    const Vector7 tau_ext = released_ ? Vector7(data_.J_O.transpose() * hand_) : Vector7::Zero();
+    sim::SensingInput in{q, dq, tau_, tau_ext, data_.J_EE};
+    sensing_->update(in, sensed_);
+    sa_msg_RobotState s{};
+    Eigen::Map<Vector7>(s.q) = sensed_.q;
+    Eigen::Map<Vector7>(s.dq) = sensed_.dq;
+    Eigen::Map<Vector7>(s.tau_J) = sensed_.tau_J;
+    Eigen::Map<Vector7>(s.tau_ext) = sensed_.tau_ext;
+    Eigen::Map<Vector6>(s.F_ext_K) = sensed_.F_ext_K;
+    state_out_.publish(s, t.now_ns);
+  }
+
+  void report(runtime::StatusReport& r) const noexcept override {
+    r.counter("hand_force_mN", static_cast<int64_t>(1e3 * hand_.head<3>().norm()));
+    r.detail(released_ ? "running" : "brakes on (no torque command yet)");
+  }
+
+ private:
+  robot_model::RobotDescription description_;
+  std::unique_ptr<LeaderArmScene> scene_;
+  std::unique_ptr<robot_model::RobotModel> model_;
+  robot_model::ModelData data_;
+  std::unique_ptr<sim::SensingModel> sensing_;
+  sim::SensingOutput sensed_;
+  Vector7 q0_ = Vector7::Zero(), tau_ = Vector7::Zero();
+  Vector6 hand_ = Vector6::Zero();
+  bool released_ = false;
+  dds::Reader<sa_msg_JointTorque> command_in_;
+  dds::Reader<sa_msg_Wrench> hand_in_;
+  dds::Writer<sa_msg_RobotState> state_out_;
+};
+
+}  // namespace
+
+void register_components(runtime::ComponentRegistry& r) {
+  r.add({"leader_sim", "ODE leader arm driven by joint torques and the operator's hand wrench",
+         [] { return std::make_unique<LeaderSimNode>(); }});
+  r.add({"scripted_hand", "scripted operator hand: Cartesian spring-damper along waypoints in the hole frame",
+         [] { return make_scripted_hand(); }});
+}
+
+}  // namespace sa::leader_sim
