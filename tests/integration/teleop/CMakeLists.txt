@@ -1,0 +1,2 @@
+sa_add_test(NAME teleop_loop_test SOURCES teleop_loop_test.cpp
+  DEPS sa::catalog sa::test_support sa::robot_model LABELS integration TIMEOUT 300)
