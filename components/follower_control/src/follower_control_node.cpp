@@ -28,6 +28,7 @@ class FollowerControlNode final : public runtime::Component {
     c.stale_timeout_s = 1e-3 * p.get("stale_timeout_ms", 1e3 * c.stale_timeout_s, 1.0, 10000.0);
     c.catch_up_speed = p.get("catch_up_speed", c.catch_up_speed, 1e-3, 2.0);
     c.force_limit_n = p.get("force_limit_n", c.force_limit_n, 1.0, 1000.0);
+    c.safety_cutoff_hz = p.get("safety_cutoff_hz", c.safety_cutoff_hz, 0.0, 500.0);
     c.tdpa = teleop::read_tdpa(p, c.mode != teleop::Mode::unilateral);
     link_.configure(teleop::read_link_fault(p));
     link_.config().validate();

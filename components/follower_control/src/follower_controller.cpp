@@ -38,6 +38,7 @@ FollowerController::FollowerController(const robot_model::RobotModel& model, Fol
   if (config_.mode == teleop::Mode::unilateral) config_.tdpa.enabled = false;
   tdpa_ = teleop::FollowerPassivity(config_.tdpa);
   f_ext_filter_.configure(config_.feedback_cutoff_hz);
+  safety_filter_.configure(config_.safety_cutoff_hz);
 }
 
 void FollowerController::reset() noexcept {
@@ -57,6 +58,7 @@ void FollowerController::step(const FollowerInput& in, FollowerOutput& out) noex
     limiter_.reset(data_.g + data_.c);
     q_hold_ = in.q;
     f_ext_filter_.reset(in.f_ext);
+    safety_filter_.reset(in.f_ext.head<3>());
     first_ = false;
   }
   out.input_rejected = false;
@@ -82,7 +84,8 @@ void FollowerController::step(const FollowerInput& in, FollowerOutput& out) noex
   // Safety: contact force limit latches a stop.
   const Vector6 f_ext = f_ext_filter_.apply(in.f_ext, dt);
   out.f_ext_filtered = f_ext;
-  if (state_ != FollowerState::safety_stop && in.f_ext.head<3>().norm() > config_.force_limit_n) {
+  const Eigen::Vector3d f_safety = safety_filter_.apply(in.f_ext.head<3>(), dt);
+  if (state_ != FollowerState::safety_stop && f_safety.norm() > config_.force_limit_n) {
     state_ = FollowerState::safety_stop;
     q_hold_ = in.q;
     out.safety_stop_now = true;

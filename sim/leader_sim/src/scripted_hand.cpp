@@ -14,6 +14,7 @@ ScriptedHandConfig ScriptedHandConfig::from_params(Params& p) {
   c.rot_stiffness = p.get_vector<3>("rot_stiffness", c.rot_stiffness, 0.0, 1e3);
   c.rot_damping = p.get_vector<3>("rot_damping", c.rot_damping, 0.0, 1e2);
   c.tilt = p.get_vector<2>("tilt_deg", Eigen::Vector2d::Zero(), -30.0, 30.0) * std::numbers::pi / 180.0;
+  c.yaw = p.get("yaw_deg", 0.0, -180.0, 180.0) * std::numbers::pi / 180.0;
   c.max_force = p.get("max_force_n", c.max_force, 0.0, 200.0);
   const YAML::Node w = p.raw("waypoints");
   if (w) {
@@ -40,7 +41,8 @@ ScriptedHand::ScriptedHand(ScriptedHandConfig c, const Eigen::Isometry3d& O_T_H)
   const Eigen::Matrix3d tilt = (Eigen::AngleAxisd(c_.tilt.x(), Eigen::Vector3d::UnitX()) *
                                 Eigen::AngleAxisd(c_.tilt.y(), Eigen::Vector3d::UnitY()))
                                    .toRotationMatrix();
-  R_target_ = O_T_H_.linear() * tilt * down;
+  const Eigen::Matrix3d yaw = Eigen::AngleAxisd(c_.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  R_target_ = O_T_H_.linear() * yaw * tilt * down;
 }
 
 Eigen::Vector3d ScriptedHand::target_O(double t) const noexcept {

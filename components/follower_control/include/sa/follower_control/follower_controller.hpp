@@ -15,7 +15,8 @@
 // follower had when input went stale (zero velocity setpoint, same impedance);
 // when input returns the setpoint moves to the leader at most catch_up_speed (no jump);
 // NaN/Inf or out-of-limit leader input is rejected and counted; torques are saturated
-// to tau_max and dtau_max; contact force above force_limit latches a safety stop
+// to tau_max and dtau_max; contact force (low-passed at safety_cutoff_hz, so a 1 ms
+// impact spike does not count) above force_limit latches a safety stop
 // (hold in place, skill off) until reset().
 #include <cstdint>
 
@@ -39,7 +40,8 @@ struct FollowerConfig {
   double feedback_cutoff_hz = 30.0;  // low-pass on f_ext before feedback; <= 0: none
   double stale_timeout_s = 0.020;
   double catch_up_speed = 0.5;       // rad/s, setpoint speed when rejoining the leader
-  double force_limit_n = 80.0;       // |f_ext| above this latches a safety stop
+  double force_limit_n = 80.0;       // |f_ext| (low-passed at safety_cutoff_hz) above this latches a safety stop
+  double safety_cutoff_hz = 10.0;    // impacts last ~1 ms; the limit is on sustained force
   teleop::TdpaConfig tdpa{};         // tdpa.enabled is forced off in unilateral mode
 
   // Throws ConfigError naming the field.
@@ -100,6 +102,7 @@ class FollowerController {
   teleop::FollowerPassivity tdpa_;
   teleop::TorqueLimiter limiter_;
   teleop::LowPass<6> f_ext_filter_;
+  teleop::LowPass<3> safety_filter_;
   FollowerState state_ = FollowerState::waiting;
   Vector7 q_hold_ = Vector7::Zero();
   Vector7 q_setpoint_ = Vector7::Zero();  // used while catching up

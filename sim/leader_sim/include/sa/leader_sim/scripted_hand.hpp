@@ -29,11 +29,12 @@ struct ScriptedHandConfig {
   Eigen::Vector3d rot_stiffness = Eigen::Vector3d::Zero();  // Nm/rad (base frame axes)
   Eigen::Vector3d rot_damping = Eigen::Vector3d::Zero();    // Nm s/rad
   Eigen::Vector2d tilt{0.0, 0.0};                  // rad, target tilt about x_H, y_H
+  double yaw = 0.0;                                // rad, target rotation about the hole axis
   double max_force = 40.0;                         // N, |f| clip (a hand does not push harder)
   std::vector<HandWaypoint> waypoints{{0.0, {0.0, 0.0, 0.05}, 0.0}};
 
   // `waypoints: [{t, offset_mm: [x,y,z], push_n}]`, stiffness, damping, rot_stiffness,
-  // rot_damping, tilt_deg, max_force_n. Throws ConfigError (time not increasing, ...).
+  // rot_damping, tilt_deg, yaw_deg, max_force_n. Throws ConfigError (time not increasing, ...).
   static ScriptedHandConfig from_params(Params& p);
 };
 

@@ -1,0 +1,1 @@
+sa_add_test(NAME follower_controller_test SOURCES follower_controller_test.cpp DEPS sa::follower_control LABELS unit)

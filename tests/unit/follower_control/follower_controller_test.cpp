@@ -1,0 +1,167 @@
+// The follower control law against hand computations: expected torques use a Jacobian
+// from finite differences of forward kinematics (independent of the model's Jacobian code).
+#include "sa/follower_control/follower_controller.hpp"
+
+#include <gtest/gtest.h>
+
+#include "sa/common/error.hpp"
+#include "sa/robot_model/tool.hpp"
+
+namespace {
+
+using namespace sa;
+using follower_control::FollowerConfig;
+using follower_control::FollowerController;
+using follower_control::FollowerInput;
+using follower_control::FollowerOutput;
+using robot_model::Vector6;
+using robot_model::Vector7;
+
+robot_model::RobotModel make_model() {
+  robot_model::RobotModel m(robot_model::panda_description());
+  const auto tool = robot_model::default_peg_tool();
+  m.set_tool(tool.F_T_EE);
+  m.set_payload(tool.payload);
+  return m;
+}
+
+// Body Jacobian of the EE by central differences: columns (R^T dp, log(R^T dR)) / (2h).
+robot_model::Jacobian body_jacobian_fd(const robot_model::RobotModel& m, const Vector7& q) {
+  robot_model::ModelData d;
+  const Eigen::Isometry3d T = m.ee_pose(q, d);
+  robot_model::Jacobian J;
+  const double h = 1e-6;
+  for (int j = 0; j < 7; ++j) {
+    Vector7 qp = q, qm = q;
+    qp[j] += h;
+    qm[j] -= h;
+    const Eigen::Isometry3d Tp = m.ee_pose(qp, d), Tm = m.ee_pose(qm, d);
+    J.col(j).head<3>() = T.linear().transpose() * (Tp.translation() - Tm.translation()) / (2 * h);
+    const Eigen::AngleAxisd aa(Tm.linear().transpose() * Tp.linear());
+    J.col(j).tail<3>() = aa.angle() * aa.axis() / (2 * h);
+  }
+  return J;
+}
+
+struct Fixture {
+  robot_model::RobotModel model = make_model();
+  Vector7 q = robot_model::panda_ready_q();
+  FollowerConfig config() const {
+    FollowerConfig c;
+    c.tdpa.enabled = false;
+    c.feedback_cutoff_hz = 0.0;  // no filter: compare one step exactly
+    return c;
+  }
+  FollowerInput input() const {
+    FollowerInput in;
+    in.q = q;
+    in.dq << 0.01, -0.02, 0.03, 0.0, 0.01, 0.0, -0.01;
+    in.leader_new = true;
+    in.q_leader = q + (Vector7() << 0.001, 0.002, -0.001, 0.002, 0.0, 0.001, -0.002).finished();
+    in.dq_leader.setZero();
+    in.f_ext << 1.0, -2.0, 5.0, 0.1, -0.2, 0.05;
+    return in;
+  }
+};
+
+TEST(FollowerController, JointImpedancePlusModelCompensation) {
+  Fixture fx;
+  FollowerController c(fx.model, fx.config());
+  FollowerOutput out;
+  auto in = fx.input();
+  c.step(in, out);  // first contact with the leader: catching up starts at the current q
+  // Move the leader setpoint within one catch-up step so that tracking starts.
+  in.q_leader = fx.q;
+  for (int i = 0; i < 3; ++i) c.step(in, out);
+  ASSERT_EQ(c.state(), follower_control::FollowerState::tracking);
+  in.q_leader = fx.q + (Vector7() << 1e-4, 2e-4, -1e-4, 2e-4, 0, 1e-4, -2e-4).finished();
+  c.step(in, out);
+  robot_model::ModelData d;
+  fx.model.update(in.q, in.dq, d);
+  const auto cfg = fx.config();
+  const Vector7 expected = cfg.k_q.cwiseProduct(in.q_leader - in.q) - cfg.d_q.cwiseProduct(in.dq) + d.c + d.g;
+  for (int j = 0; j < 7; ++j) EXPECT_NEAR(out.tau[j], expected[j], 1e-9) << j;
+}
+
+TEST(FollowerController, FeedbackPerModeUsesTheBodyJacobianTranspose) {
+  Fixture fx;
+  const robot_model::Jacobian Jb = body_jacobian_fd(fx.model, fx.q);
+  for (auto mode : {teleop::Mode::unilateral, teleop::Mode::bilateral, teleop::Mode::shared}) {
+    auto cfg = fx.config();
+    cfg.mode = mode;
+    FollowerController c(fx.model, cfg);
+    FollowerOutput out;
+    auto in = fx.input();
+    c.step(in, out);
+    Vector6 kept = in.f_ext;
+    if (mode == teleop::Mode::shared) kept[3] = kept[4] = 0.0;  // (I - Lambda2) f_ext
+    const Vector7 expected = mode == teleop::Mode::unilateral ? Vector7::Zero() : Vector7(Jb.transpose() * kept);
+    for (int j = 0; j < 7; ++j) EXPECT_NEAR(out.tau_feedback[j], expected[j], 1e-5) << teleop::to_string(mode) << j;
+  }
+}
+
+TEST(FollowerController, SharedModeAddsEtaTimesSelectedSkillWrench) {
+  Fixture fx;
+  const robot_model::Jacobian Jb = body_jacobian_fd(fx.model, fx.q);
+  auto run = [&](double eta, teleop::Mode mode) {
+    auto cfg = fx.config();
+    cfg.mode = mode;
+    FollowerController c(fx.model, cfg);
+    FollowerOutput out;
+    auto in = fx.input();
+    in.q_leader = fx.q;
+    in.eta = eta;
+    in.f_ff << 3.0, 4.0, 5.0, 0.8, -0.6, 0.7;
+    for (int i = 0; i < 4; ++i) c.step(in, out);
+    return out;
+  };
+  const auto off = run(0.0, teleop::Mode::shared);
+  const auto half = run(0.5, teleop::Mode::shared);
+  const auto bilateral = run(1.0, teleop::Mode::bilateral);
+  Vector6 selected = Vector6::Zero();
+  selected[3] = 0.8;
+  selected[4] = -0.6;
+  const Vector7 expected = 0.5 * Jb.transpose() * selected;
+  for (int j = 0; j < 7; ++j) {
+    EXPECT_NEAR(half.tau[j] - off.tau[j], expected[j], 1e-5) << j;
+    EXPECT_NEAR(bilateral.tau[j], off.tau[j], 1e-9) << "no skill outside shared mode";
+  }
+}
+
+TEST(FollowerController, TorquesAreSaturatedAndRateLimited) {
+  Fixture fx;
+  FollowerController c(fx.model, fx.config());
+  FollowerOutput out;
+  auto in = fx.input();
+  in.q_leader = fx.q;
+  for (int i = 0; i < 5; ++i) c.step(in, out);
+  Vector7 last = out.tau;
+  in.q_leader = fx.q + Vector7::Constant(0.3);  // approached at the catch-up rate, torques grow
+  const auto lim = fx.model.limits();
+  bool saturated = false;
+  for (int i = 0; i < 200; ++i) {
+    c.step(in, out);
+    for (int j = 0; j < 7; ++j) {
+      EXPECT_LE(std::abs(out.tau[j]), lim.tau_max[j] + 1e-12);
+      EXPECT_LE(std::abs(out.tau[j] - last[j]), lim.dtau_max[j] * in.dt + 1e-9);
+    }
+    saturated = saturated || out.saturated;
+    last = out.tau;
+  }
+  EXPECT_TRUE(saturated);
+  EXPECT_GT(c.saturations(), 0u);
+}
+
+TEST(FollowerController, InvalidConfigurationIsRejected) {
+  Fixture fx;
+  auto cfg = fx.config();
+  cfg.k_q[3] = -1;
+  try {
+    FollowerController c(fx.model, cfg);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("k_q[3]"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace

@@ -1,0 +1,152 @@
+// The leader control law against hand computations.
+#include "sa/leader_control/leader_controller.hpp"
+
+#include <gtest/gtest.h>
+
+#include <numbers>
+
+#include "sa/robot_model/tool.hpp"
+
+namespace {
+
+using namespace sa;
+using leader_control::LeaderConfig;
+using leader_control::LeaderController;
+using leader_control::LeaderInput;
+using leader_control::LeaderOutput;
+using robot_model::Vector6;
+using robot_model::Vector7;
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+robot_model::RobotModel make_model() {
+  robot_model::RobotModel m(robot_model::panda_description());
+  m.set_tool(robot_model::default_peg_tool().F_T_EE);
+  return m;
+}
+
+LeaderConfig base(teleop::Mode mode) {
+  LeaderConfig c;
+  c.mode = mode;
+  c.tdpa.enabled = false;
+  return c;
+}
+
+TEST(MinimalRotation, RotatesTheToolAxisOntoTheAssemblyAxisByTheAngleBetweenThem) {
+  const Eigen::Vector3d axis(0, 0, -1);
+  for (double tilt_deg : {0.5, 10.0, 45.0}) {
+    const Eigen::Vector3d z_l = Eigen::AngleAxisd(tilt_deg * kDeg, Eigen::Vector3d(1, 1, 0).normalized()) * axis;
+    const Eigen::Vector3d e = leader_control::minimal_rotation_error(z_l, axis);
+    EXPECT_NEAR(e.norm(), tilt_deg * kDeg, 1e-12);
+    EXPECT_NEAR(e.dot(z_l), 0.0, 1e-12) << "axis orthogonal to the tool axis";
+    EXPECT_NEAR(e.dot(axis), 0.0, 1e-12) << "and to the assembly axis (minimal rotation)";
+    const Eigen::Vector3d rotated = Eigen::AngleAxisd(e.norm(), e.normalized()) * z_l;
+    EXPECT_NEAR((rotated - axis).norm(), 0.0, 1e-12);
+  }
+  EXPECT_EQ(leader_control::minimal_rotation_error(axis, axis).norm(), 0.0);
+}
+
+TEST(LeaderController, BilateralAddsTheFeedbackToGravityAndCoriolis) {
+  const auto model = make_model();
+  LeaderController c(model, base(teleop::Mode::bilateral));
+  LeaderInput in;
+  in.q = robot_model::panda_ready_q();
+  in.dq << 0.1, -0.1, 0.05, 0.0, 0.1, -0.05, 0.02;
+  in.feedback_new = true;
+  in.tau_feedback << 0.5, -0.3, 0.2, 0.4, 0.1, -0.1, 0.05;
+  LeaderOutput out;
+  c.step(in, out);
+  robot_model::ModelData d;
+  model.update(in.q, in.dq, d);
+  for (int j = 0; j < 7; ++j) EXPECT_NEAR(out.tau[j], d.g[j] + d.c[j] + in.tau_feedback[j], 1e-9);
+}
+
+TEST(LeaderController, UnilateralIgnoresFeedback) {
+  const auto model = make_model();
+  LeaderController c(model, base(teleop::Mode::unilateral));
+  LeaderInput in;
+  in.q = robot_model::panda_ready_q();
+  in.feedback_new = true;
+  in.tau_feedback.setConstant(3.0);
+  LeaderOutput out;
+  c.step(in, out);
+  robot_model::ModelData d;
+  model.update(in.q, in.dq, d);
+  for (int j = 0; j < 7; ++j) EXPECT_NEAR(out.tau[j], d.g[j], 1e-9);
+}
+
+TEST(LeaderController, FixtureTorqueIsTheJacobianTransposeOfTheSelectedRotationalSpring) {
+  const auto model = make_model();
+  // A configuration whose tool axis is tilted: rotate the ready pose's joint 6.
+  Vector7 q = robot_model::panda_ready_q();
+  q[5] += 8 * kDeg;
+  robot_model::ModelData d;
+  model.update(q, Vector7::Zero(), d);
+  const Eigen::Isometry3d T = d.O_T[robot_model::kDof + 1];
+  const Eigen::Vector3d z_l = T.linear().col(2);
+  auto cfg = base(teleop::Mode::shared);
+  LeaderController c(model, cfg);
+  LeaderInput in;
+  in.q = q;
+  LeaderOutput out;
+  // A few periods: the torque rate limit (1 Nm per ms) spreads the first jump.
+  for (int i = 0; i < 5; ++i) c.step(in, out);
+  // Hand computation: vertical axis, so A = O up to a rotation about z; the error is
+  // theta a_r, horizontal; k_c = 10 Nm/rad on rx, ry; nothing else.
+  const Eigen::Vector3d a = z_l.cross(Eigen::Vector3d(0, 0, -1));
+  const double theta = std::acos(-z_l.z());
+  Vector6 w = Vector6::Zero();
+  w.tail<3>() = cfg.k_c[3] * theta * a.normalized();
+  EXPECT_NEAR(w.tail<3>().z(), 0.0, 1e-12);
+  const Vector7 expected = d.g + d.c + d.J_O.transpose() * w;
+  for (int j = 0; j < 7; ++j) EXPECT_NEAR(out.tau[j], expected[j], 1e-9) << j;
+  EXPECT_NEAR(out.tilt_rad, theta, 1e-12);
+}
+
+TEST(LeaderController, FixtureSelectionFollowsANonVerticalAxis) {
+  const auto model = make_model();
+  auto cfg = base(teleop::Mode::shared);
+  cfg.assembly_axis = Eigen::Vector3d(1, 0, -1).normalized();  // a 45 deg slanted hole
+  LeaderController c(model, cfg);
+  LeaderInput in;
+  in.q = robot_model::panda_ready_q();
+  // Spin about the assembly axis only: the fixture must not damp it (Lambda1 rz = 0 in A).
+  robot_model::ModelData d;
+  model.jacobians(in.q, d);
+  Vector6 twist = Vector6::Zero();
+  twist.tail<3>() = 0.3 * cfg.assembly_axis;
+  in.dq = d.J_O.completeOrthogonalDecomposition().solve(twist);
+  LeaderOutput out;
+  c.step(in, out);
+  // The fixture wrench never has a moment about the assembly axis or any force.
+  EXPECT_NEAR(out.fixture_wrench_O.tail<3>().dot(cfg.assembly_axis), 0.0, 1e-9);
+  EXPECT_NEAR(out.fixture_wrench_O.head<3>().norm(), 0.0, 1e-12);
+}
+
+TEST(LeaderController, StaleFeedbackIsDroppedAtOnce) {
+  const auto model = make_model();
+  auto cfg = base(teleop::Mode::bilateral);
+  cfg.feedback_timeout_s = 0.005;
+  LeaderController c(model, cfg);
+  LeaderInput in;
+  in.q = robot_model::panda_ready_q();
+  in.feedback_new = true;
+  in.tau_feedback.setConstant(1.0);
+  LeaderOutput out;
+  c.step(in, out);
+  EXPECT_TRUE(out.feedback_fresh);
+  in.feedback_new = false;
+  int fresh_ticks = 0;
+  for (int i = 0; i < 20; ++i) {
+    c.step(in, out);
+    if (out.feedback_fresh) {
+      ++fresh_ticks;
+      EXPECT_EQ(out.tau_feedback_applied, in.tau_feedback);
+    } else {
+      EXPECT_EQ(out.tau_feedback_applied, Vector7::Zero());
+    }
+  }
+  EXPECT_EQ(fresh_ticks, 5) << "fresh for the timeout, zero from the next period on";
+  EXPECT_EQ(c.feedback_losses(), 1u);
+}
+
+}  // namespace
