@@ -1,0 +1,61 @@
+# One peg-in-hole trial with a simulated operator: the whole SharedAssembly graph.
+# `sa trial` runs it in lockstep; `sa demo` runs it in real time, one process per
+# component, over DDS. Methods: unilateral | bilateral | shared (by parameter only).
+name: sim_trial
+description: simulated operator, leader arm and controllers, ODE follower, shared autonomy, trial monitor
+executor: ${executor}
+vars:
+  task: C
+  method: shared
+  operator: expert
+  participant: "0"
+  seed: "1"
+  study_seed: "1"
+  executor: lockstep
+  result_file: ""
+  live: "false"
+  time_limit_s: "60"
+  trace_file: ""
+processes:
+  - name: follower_sim
+    restart: on-failure
+    components:
+      - type: follower_sim
+        params: {task: "${task}", start: {offset_mm: [-30, 40, 60]}, sensing: {seed: "${seed}"}}
+  - name: leader_sim
+    restart: on-failure
+    components:
+      - type: leader_sim
+        params: {task: "${task}", start: {offset_mm: [-30, 40, 60]}, sensing: {seed: "${seed}"}}
+  - name: operator
+    depends_on: [leader_sim, follower_sim]
+    components:
+      - type: operator
+        params: {task: "${task}", mode: "${method}", level: "${operator}", participant: "${participant}",
+                 seed: "${seed}", study_seed: "${study_seed}"}
+  - name: leader_control
+    restart: on-failure
+    components:
+      - type: leader_control
+        params: {task: "${task}", mode: "${method}"}
+  - name: follower_control
+    restart: on-failure
+    components:
+      - type: follower_control
+        params: {task: "${task}", mode: "${method}"}
+  - name: state_understanding
+    components:
+      - type: state_understanding
+  - name: autonomy_allocator
+    components:
+      - type: autonomy_allocator
+  - name: skill_library
+    components:
+      - type: skill_library
+  - name: trial_monitor
+    depends_on: [follower_sim, leader_sim]
+    components:
+      - type: trial_monitor
+        params: {time_limit_s: "${time_limit_s}", result_file: "${result_file}", live: "${live}", trace_file: "${trace_file}",
+                 task: "${task}", method: "${method}", operator: "${operator}", participant: "${participant}",
+                 seed: "${seed}"}

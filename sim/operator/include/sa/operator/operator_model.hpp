@@ -1,0 +1,83 @@
+#pragma once
+// The simulated operator's hand and strategy (DDS-free).
+//
+// The operator grips the leader at its EE. Their arm is an impedance around an intended
+// hand pose (x_h, R_h) that the strategy moves:
+//   f = K_h (x_h + tremor - x_L) - D_h v_L,   m = K_hr e_R(R_h, R_L) - D_hr w_L + m_wiggle
+// so the hand yields to whatever the leader renders. The felt force is the force the
+// hand has to exert, f. Everything is expressed in the hole frame H (z_H up, out of the
+// hole); the peg points down (-z_H) when aligned.
+//
+// Strategy (what a person does with the two camera views and the leader in hand):
+//   approach  visual servo of the seen peg tip to a point above the seen hole
+//   descend   down at a steady speed, laterally servoing, until contact is felt
+//             (bilateral/shared) or seen (unilateral)
+//   press     hold lateral alignment and press: a regulated force when it can be felt,
+//             a position past the seen contact when it cannot (unilateral)
+//   search    on the surface and not entering: small circles around the believed centre
+//   realign   inside but stuck: back off a little, straighten by what is seen of the tilt
+//   wiggle    inside but stuck again: rock the tool by hand while pushing
+//   harder    push harder (bounded)
+// The trial runner ends the trial (success, 60 s timeout, safety).
+#include <array>
+#include <random>
+
+#include <Eigen/Geometry>
+
+#include "sa/operator/levels.hpp"
+#include "sa/operator/perception.hpp"
+
+namespace sa::operator_model {
+
+using Vector6 = Eigen::Matrix<double, 6, 1>;
+
+enum class Activity { approach, descend, press, search, realign, wiggle, harder };
+const char* to_string(Activity a);
+
+struct OperatorInput {
+  double t = 0.0;  // s since the trial started
+  Eigen::Isometry3d H_T_L = Eigen::Isometry3d::Identity();  // leader EE (the grip) in H
+  Vector6 v_L = Vector6::Zero();                             // its velocity (v; w) in H
+  Percept seen;
+  bool feels_force = true;  // bilateral/shared: force feedback exists
+};
+
+struct OperatorOutput {
+  Vector6 wrench_H = Vector6::Zero();  // on the leader EE, in H
+  Eigen::Vector3d hand_target_H = Eigen::Vector3d::Zero();
+  Eigen::Vector3d felt_force_H = Eigen::Vector3d::Zero();
+  Activity activity = Activity::approach;
+};
+
+class OperatorModel {
+ public:
+  OperatorModel(const Participant& p, uint64_t seed);
+  // Starts a trial from the current grip pose.
+  void reset(const Eigen::Isometry3d& H_T_L);
+  void step(const OperatorInput& in, double dt, OperatorOutput& out) noexcept;
+  Activity activity() const { return activity_; }
+  const Participant& participant() const { return p_; }
+
+ private:
+  void enter(Activity a, double t) noexcept;
+  double seen_height(const OperatorInput& in) const noexcept { return in.seen.offset_H.z(); }
+
+  Participant p_;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> n01_{0.0, 1.0};
+  Activity activity_ = Activity::approach;
+  double entered_at_ = 0.0;
+  Eigen::Vector3d x_h_ = Eigen::Vector3d::Zero();   // intended hand position (H)
+  Eigen::Vector2d orient_err_ = Eigen::Vector2d::Zero();  // OU orientation-holding error (rx, ry)
+  Eigen::Vector2d orient_fix_ = Eigen::Vector2d::Zero();  // corrections from realigning
+  double force_noise_ = 0.0;                        // OU force-regulation error (relative)
+  double push_gain_ = 1.0;                          // grows when pushing harder
+  double contact_grip_z_ = 0.0;                     // grip height when contact was seen/felt
+  double best_depth_ = 0.0;                         // deepest seen depth
+  double last_progress_t_ = 0.0;
+  int reactions_ = 0;
+  Eigen::Vector2d search_center_ = Eigen::Vector2d::Zero();
+  std::array<double, 9> tremor_phase_{};
+};
+
+}  // namespace sa::operator_model
