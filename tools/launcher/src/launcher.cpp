@@ -20,6 +20,7 @@
 #include "sa/catalog/catalog.hpp"
 #include "sa/common/logging.hpp"
 #include "sa/launcher/status_table.hpp"
+#include "sa/dds/topic_registry.hpp"
 #include "sa/runtime/process_host.hpp"
 
 namespace sa::launcher {
@@ -62,6 +63,8 @@ class Launcher {
     runtime::install_stop_signals(stop_);
     dds::Participant participant(dds::default_domain_config(spec_.domain));
     StatusCollector status(participant);
+    // A component may end the deployment (e.g. the trial monitor when the trial is over).
+    dds::Reader<sa_msg_Command> commands(participant, dds::topics::command());
     exe_ = self_exe();
 
     spdlog::info("launching '{}' ({} process{}, domain {}); Ctrl-C stops", spec_.name, children_.size(),
@@ -78,6 +81,11 @@ class Launcher {
       const int64_t now = monotonic_now_ns();
       if (o_.duration_s && ns_to_s(now - t0) >= *o_.duration_s) stop_.request("duration reached");
       if (all_gave_up()) stop_.request("every process has exited");
+      commands.take_each([this](const sa_msg_Command& c, const dds_sample_info_t&) {
+        if (std::string_view(c.target) == "launcher" && std::string_view(c.verb) == "shutdown") {
+          stop_.request(std::string("shutdown requested (") + c.args + ")");
+        }
+      });
       if (now >= next_table) {
         print_status(status);
         next_table = now + s_to_ns(std::max(o_.status_interval_s, 0.5));
@@ -212,7 +220,13 @@ class Launcher {
   }
 
   void emit_line(Child& c, const std::string& line) {
-    if (!o_.quiet_children) std::fprintf(stderr, "[%s] %s\n", c.spec->name.c_str(), line.c_str());
+    const bool pass = !o_.passthrough_marker.empty() && line.find(o_.passthrough_marker) != std::string::npos;
+    if (pass) {
+      std::fprintf(stdout, "%s\n", line.c_str());
+      std::fflush(stdout);
+    } else if (!o_.quiet_children) {
+      std::fprintf(stderr, "[%s] %s\n", c.spec->name.c_str(), line.c_str());
+    }
     if (c.log) *c.log << line << '\n';
   }
 

@@ -21,6 +21,7 @@ struct LaunchOptions {
   double status_interval_s = 5.0;            // 0: no status table
   std::string log_dir;                       // also write each process's log to <dir>/<process>.log
   bool quiet_children = false;               // do not echo child logs to stderr
+  std::string passthrough_marker;            // child lines containing this go to stdout anyway
   // Extra environment for the children ("NAME=value").
   std::vector<std::string> child_env;
   // Called on every status refresh with the current table (for `sa demo`'s live line).

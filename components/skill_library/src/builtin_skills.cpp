@@ -1,0 +1,179 @@
+#include "sa/skill_library/builtin_skills.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+namespace sa::skill_library {
+namespace {
+
+constexpr double kTwoPi = 2.0 * std::numbers::pi;
+
+}  // namespace
+
+// ---------------------------------------------------------------------------- wiggle
+
+SkillDescriptor Wiggle::descriptor() {
+  SkillDescriptor d;
+  d.name = "wiggle";
+  d.version = "1.0.0";
+  d.description = "sinusoidal wrench per EE axis, a_j sin(2 pi f_j t + phi_j); default rx/ry Lissajous rocking";
+  d.uses_axes = "rx,ry";  // the defaults; any axis with a_j > 0
+  // Amplitude ranges: forces up to 30 N, torques up to 5 Nm (keeps Panda joints 5-7
+  // well inside their 12 Nm limit at the default lever arms).
+  for (int j = 0; j < 6; ++j) {
+    const bool rot = j >= 3;
+    const double a = (j == kRx || j == kRy) ? 1.0 : 0.0;
+    d.params.push_back({std::string("a_") + kAxisNames[j], a, 0.0, rot ? 5.0 : 30.0, rot ? "Nm" : "N",
+                        std::string(rot ? "torque amplitude about EE " : "force amplitude along EE ") +
+                            kAxisNames[j - (rot ? 3 : 0)]});
+  }
+  for (int j = 0; j < 6; ++j) {
+    const double f = j == kRx ? 1.5 : (j == kRy ? 2.0 : 1.0);
+    d.params.push_back({std::string("f_") + kAxisNames[j], f, 0.0, 20.0, "Hz",
+                        std::string("frequency on ") + kAxisNames[j]});
+  }
+  for (int j = 0; j < 6; ++j) {
+    const double phi = j == kRy ? std::numbers::pi / 2.0 : 0.0;
+    d.params.push_back({std::string("phi_") + kAxisNames[j], phi, -kTwoPi, kTwoPi, "rad",
+                        std::string("phase on ") + kAxisNames[j]});
+  }
+  d.make = [] { return std::make_unique<Wiggle>(); };
+  return d;
+}
+
+void Wiggle::set_params(const ParamView& p) noexcept {
+  for (size_t j = 0; j < 6; ++j) {
+    a_[j] = p[j];
+    f_[j] = p[6 + j];
+    phi_[j] = p[12 + j];
+  }
+}
+
+void Wiggle::evaluate(const SkillInput& in, Wrench6& f_ff) noexcept {
+  for (size_t j = 0; j < 6; ++j) f_ff[j] = a_[j] == 0.0 ? 0.0 : a_[j] * std::sin(kTwoPi * f_[j] * in.t + phi_[j]);
+}
+
+// ---------------------------------------------------------------------------- spiral_search
+
+SkillDescriptor SpiralSearch::descriptor() {
+  SkillDescriptor d;
+  d.name = "spiral_search";
+  d.version = "1.0.0";
+  d.description =
+      "lateral force along an Archimedean spiral (F = stiffness * radius) with an axial push; "
+      "lateral force fades once the peg is in the hole";
+  d.uses_axes = "x,y,z";
+  d.params = {
+      {"pitch", 0.5e-3, 0.0, 5e-3, "m", "radius growth per revolution"},
+      {"rev_per_s", 1.0, 0.01, 5.0, "1/s", "revolutions per second"},
+      {"r0", 0.0, 0.0, 0.02, "m", "start radius"},
+      {"r_max", 3e-3, 0.0, 0.02, "m", "largest radius; the spiral then winds back in to r0"},
+      {"stiffness", 2000.0, 0.0, 20000.0, "N/m", "lateral stiffness converting the radius into force"},
+      {"f_lat_max", 10.0, 0.0, 30.0, "N", "lateral force limit"},
+      {"f_push", 8.0, 0.0, 40.0, "N", "axial push along +z_EE (into the hole)"},
+      {"found_depth", 2e-3, 1e-4, 0.05, "m", "depth at which the hole counts as found"},
+      {"fade_s", 0.1, 0.0, 2.0, "s", "lateral force fade-out time once found"},
+      {"phase0", 0.0, -kTwoPi, kTwoPi, "rad", "start angle of the spiral in the EE x-y plane"},
+  };
+  d.make = [] { return std::make_unique<SpiralSearch>(); };
+  return d;
+}
+
+std::string SpiralSearch::check(const ParamView& p) const {
+  const double r0 = p.get("r0"), r_max = p.get("r_max");
+  if (r0 > r_max) {
+    char buf[128];
+    std::snprintf(buf, sizeof(buf), "r0 = %g m must not exceed r_max = %g m", r0, r_max);
+    return buf;
+  }
+  return {};
+}
+
+void SpiralSearch::set_params(const ParamView& p) noexcept {
+  pitch_ = p.get("pitch");
+  rev_per_s_ = p.get("rev_per_s");
+  r0_ = p.get("r0");
+  r_max_ = p.get("r_max");
+  stiffness_ = p.get("stiffness");
+  f_lat_max_ = p.get("f_lat_max");
+  f_push_ = p.get("f_push");
+  found_depth_ = p.get("found_depth");
+  fade_s_ = p.get("fade_s");
+  phase0_ = p.get("phase0");
+}
+
+void SpiralSearch::reset() noexcept {
+  found_ = false;
+  found_t_ = 0.0;
+}
+
+double SpiralSearch::radius(double t) const noexcept {
+  const double span = r_max_ - r0_;
+  const double travel = pitch_ * rev_per_s_ * std::max(t, 0.0);  // unfolded growth, m
+  if (span <= 0.0) return r0_;
+  const double u = std::fmod(travel, 2.0 * span);  // out and back is one period
+  return r0_ + (u <= span ? u : 2.0 * span - u);
+}
+
+void SpiralSearch::evaluate(const SkillInput& in, Wrench6& f_ff) noexcept {
+  const ContactInput& c = in.contact;
+  if (!found_ && c.valid &&
+      (c.phase == ContactPhase::inserting || c.phase == ContactPhase::inserted || c.depth >= found_depth_)) {
+    found_ = true;
+    found_t_ = in.t;
+  }
+  double scale = 1.0;
+  if (found_) scale = fade_s_ > 0.0 ? std::clamp(1.0 - (in.t - found_t_) / fade_s_, 0.0, 1.0) : 0.0;
+  const double theta = phase0_ + kTwoPi * rev_per_s_ * in.t;
+  const double force = scale * std::min(stiffness_ * radius(in.t), f_lat_max_);
+  f_ff = {force * std::cos(theta), force * std::sin(theta), f_push_, 0.0, 0.0, 0.0};
+}
+
+// ---------------------------------------------------------------------------- push
+
+SkillDescriptor Push::descriptor() {
+  SkillDescriptor d;
+  d.name = "push";
+  d.version = "1.0.0";
+  d.description = "constant axial force along +z_EE (into the hole), optional linear ramp-in";
+  d.uses_axes = "z";
+  d.params = {
+      {"force", 10.0, 0.0, 40.0, "N", "axial force along +z_EE"},
+      {"ramp_s", 0.0, 0.0, 5.0, "s", "ramp-in time from activation (0: step)"},
+  };
+  d.make = [] { return std::make_unique<Push>(); };
+  return d;
+}
+
+void Push::set_params(const ParamView& p) noexcept {
+  force_ = p.get("force");
+  ramp_s_ = p.get("ramp_s");
+}
+
+void Push::evaluate(const SkillInput& in, Wrench6& f_ff) noexcept {
+  const double s = ramp_s_ > 0.0 ? std::clamp(in.t / ramp_s_, 0.0, 1.0) : 1.0;
+  f_ff = {0.0, 0.0, s * force_, 0.0, 0.0, 0.0};
+}
+
+// ---------------------------------------------------------------------------- none
+
+SkillDescriptor NoSkill::descriptor() {
+  SkillDescriptor d;
+  d.name = "none";
+  d.version = "1.0.0";
+  d.description = "no feedforward wrench (f_ff = 0)";
+  d.uses_axes = "";
+  d.make = [] { return std::make_unique<NoSkill>(); };
+  return d;
+}
+
+void add_builtin_skills(SkillSink& sink) {
+  sink.add(Wiggle::descriptor());
+  sink.add(SpiralSearch::descriptor());
+  sink.add(Push::descriptor());
+  sink.add(NoSkill::descriptor());
+}
+
+}  // namespace sa::skill_library

@@ -1,0 +1,8 @@
+sa_add_library(NAME state_understanding
+  SOURCES src/contact_estimator.cpp
+  PUBLIC_DEPS sa::common Eigen3::Eigen)
+sa_add_library(NAME state_understanding_node
+  SOURCES src/state_understanding_node.cpp
+  PUBLIC_DEPS sa::state_understanding sa::runtime
+  PRIVATE_DEPS sa::sim_physics)
+set_property(GLOBAL APPEND PROPERTY SA_COMPONENT_LIBRARIES sa::state_understanding_node)

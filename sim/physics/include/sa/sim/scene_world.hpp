@@ -1,0 +1,90 @@
+#pragma once
+// The part every peg-in-hole scene shares: an ODE world, the hole fixture as a static user
+// geom at the task's hole pose, the peg geom (attached by the scene to its peg body), the
+// contact joints, and the stepping of one control tick in N physics substeps.
+#include <cstdint>
+#include <memory>
+
+#include "sa/sim/contact_joints.hpp"
+#include "sa/sim/ode.hpp"
+#include "sa/sim/peg_hole_geoms.hpp"
+#include "sa/sim/task.hpp"
+
+namespace sa::sim {
+
+enum class Stepper {
+  kStep,       // dWorldStep: direct (Dantzig) LCP, exact constraint forces
+  kQuickStep,  // dWorldQuickStep: projected Gauss-Seidel, quick_iterations sweeps
+};
+
+// Substeps: `substeps` physics steps per control tick, raised for a tick (up to
+// max_substeps) when the peg may hit a face within the tick: an axial face (top surface or
+// hole bottom) approached at v gives n = ceil(v * period / impact_travel); inside the bore,
+// the wall approached laterally (at the tip or at the mouth) gives
+// n = ceil(v * period / radial_impact_travel). v includes the change of the last tick
+// (the larger of the speed now and extrapolated to the end of the tick with the last
+// tick's change), so that a peg that starts to accelerate is caught early. An impact then overshoots by about one
+// substep's travel before the contact engages. In steady contact and in free motion the base
+// rate applies (sim/physics/README.md gives the measurements behind this).
+struct StepperConfig {
+  Stepper type = Stepper::kStep;
+  int quick_iterations = 20;     // only for kQuickStep
+  int substeps = 1;              // base physics steps per control tick
+  int max_substeps = 16;         // cap for impacts (adaptive); = substeps disables adaptation
+  double impact_travel = 5e-6;   // m, tolerated travel into an axial face per substep at impact
+  double radial_impact_travel = 1e-6;  // m, same for the bore wall
+  double control_period = 1e-3;  // s
+  double joint_erp = 0.2;        // world ERP/CFM for the joints (not the contacts)
+  double joint_cfm = 1e-10;
+};
+
+class SceneWorld {
+ public:
+  // Throws sa::ConfigError for an invalid stepper configuration (substeps < 1, period <= 0).
+  SceneWorld(const Task& task, const StepperConfig& stepper, ContactModel contact);
+  SceneWorld(const SceneWorld&) = delete;
+  SceneWorld& operator=(const SceneWorld&) = delete;
+
+  dWorldID world() const { return world_.get(); }
+  const Task& task() const { return task_; }
+  const StepperConfig& stepper() const { return stepper_; }
+  // Physics substeps of the current tick (chosen by begin_tick) and their length (s).
+  int tick_substeps() const { return tick_substeps_; }
+  double substep() const { return stepper_.control_period / tick_substeps_; }
+  // Ticks that ran more than the base substeps, since construction.
+  std::uint64_t boosted_ticks() const { return boosted_ticks_; }
+
+  // Puts the peg geom on `body` with the peg frame P at body_T_P in the body frame and
+  // creates the contact handling. Call once, before stepping.
+  void attach_peg(dBodyID body, const Eigen::Isometry3d& body_T_P);
+  dGeomID peg_geom() const { return peg_geom_.get(); }
+  dGeomID hole_geom() const { return hole_geom_.get(); }
+  PegHoleCollider& collider() { return *collider_; }
+
+  PegHoleContacts& contacts() { return *contacts_; }
+  const PegHoleContacts& contacts() const { return *contacts_; }
+
+  // Starts a control tick: clears the contact accumulators and plans the substeps.
+  void begin_tick() noexcept;
+  // Forgets the velocity history of the substep planning (after teleporting the peg).
+  void reset_history() noexcept;
+  // One physics substep of length substep(): contacts, world step, contact forces.
+  void step_physics() noexcept;
+
+ private:
+  Task task_;
+  Profile bore_;
+  StepperConfig stepper_;
+  ContactModel contact_model_;
+  WorldHandle world_;
+  std::unique_ptr<PegHoleCollider> collider_;
+  GeomHandle hole_geom_;
+  GeomHandle peg_geom_;
+  std::unique_ptr<PegHoleContacts> contacts_;
+  dBodyID peg_body_ = nullptr;
+  Eigen::Vector3d last_v_tip_ = Eigen::Vector3d::Zero(), last_v_mouth_ = Eigen::Vector3d::Zero();
+  int tick_substeps_ = 1;
+  std::uint64_t boosted_ticks_ = 0;
+};
+
+}  // namespace sa::sim

@@ -1,0 +1,46 @@
+// sa trial: one trial of the full graph with a simulated operator (lockstep by default).
+#include <cstdio>
+
+#include "sa/study/trial_runner.hpp"
+#include "sa/tools/command.hpp"
+
+namespace {
+
+void setup(CLI::App& app) {
+  auto spec = std::make_shared<sa::study::TrialSpec>();
+  auto json = std::make_shared<bool>(false);
+  auto* c = app.add_subcommand("trial", "Run one peg-in-hole trial with a simulated operator (lockstep by default)");
+  c->add_option("--task", spec->task, "Task (sim/tasks/<T>.yaml), default C");
+  c->add_option("--method", spec->method, "unilateral | bilateral | shared")
+      ->check(CLI::IsMember({"unilateral", "bilateral", "shared"}));
+  c->add_option("--operator", spec->level, "novice | intermediate | expert")
+      ->check(CLI::IsMember({"novice", "intermediate", "expert"}));
+  c->add_option("--participant", spec->participant, "Participant number within the level (default 0)");
+  c->add_option("--seed", spec->seed, "Trial seed (default 1)");
+  c->add_option("--study-seed", spec->study_seed, "Seed that draws the participant (default 1)");
+  c->add_option("--time-limit", spec->time_limit_s, "Seconds before the operator gives up (default 60)");
+  c->add_flag("--realtime", spec->realtime, "Run on wall-clock time instead of lockstep");
+  c->add_option("--record", spec->record_file, "Record the trial to this MCAP file");
+  c->add_option("--trace", spec->trace_file, "Write a 100 Hz CSV trace of the trial");
+  c->add_option("--deployment", spec->deployment, "Graph to run (default deployment/sim_trial.yaml)");
+  c->add_flag("--json", *json, "Print the result as JSON only");
+  c->callback([spec, json] {
+    const auto r = sa::study::run_trial(*spec);
+    if (*json) {
+      std::printf("%s\n", r.json.c_str());
+    } else {
+      std::printf("task %s, %s, %s operator (participant %u, seed %llu): %s\n", spec->task.c_str(), spec->method.c_str(),
+                  spec->level.c_str(), spec->participant, static_cast<unsigned long long>(spec->seed),
+                  r.success ? "SUCCESS" : ("FAILED (" + r.failure_reason + ")").c_str());
+      std::printf("  t_move %.2f s, t_insert %s, t_entire %.2f s, final depth %.2f mm, max contact force %.1f N\n",
+                  r.t_move_s, r.t_insert_s < 0 ? "-" : (std::to_string(r.t_insert_s).substr(0, 5) + " s").c_str(),
+                  r.t_entire_s, r.final_depth_mm, r.max_contact_force_n);
+      std::printf("  %.2f s simulated in %.2f s wall (%.1fx real time)\n", r.sim_time_s, r.wall_time_s,
+                  r.wall_time_s > 0 ? r.sim_time_s / r.wall_time_s : 0.0);
+    }
+  });
+}
+
+}  // namespace
+
+SA_COMMAND(trial, 30, setup);

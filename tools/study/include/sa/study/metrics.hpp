@@ -1,0 +1,44 @@
+#pragma once
+// SPEC §5 metrics from trial rows.
+//   SR = N_success / N_total
+//   t_move (start to first contact near the hole), t_insert (first contact to completion)
+//   mean guided insertion time over successful trials; mean entire time with failed trials
+//   counted as the time limit; eta_c = SR / mean_entire * 60 (successes per minute);
+//   median and interquartile range of the times.
+#include <map>
+#include <string>
+#include <vector>
+
+namespace sa::study {
+
+struct TrialRow {
+  std::string level, task, method;
+  int participant = 0, rep = 0;
+  uint64_t seed = 0;
+  bool success = false;
+  std::string failure_reason;
+  double t_move_s = -1, t_insert_s = -1, t_entire_s = -1;
+  double max_contact_force_n = 0, final_depth_mm = 0, sim_time_s = 0, wall_time_s = 0;
+};
+
+struct Stats {
+  int n = 0, successes = 0;
+  double success_rate = 0;
+  double t_insert_mean = -1, t_insert_median = -1, t_insert_q1 = -1, t_insert_q3 = -1;  // successful trials
+  double t_move_mean = -1, t_move_median = -1;
+  double t_entire_mean = 0, t_entire_median = 0, t_entire_q1 = 0, t_entire_q3 = 0;     // failures count as limit
+  double efficiency = 0;  // eta_c, successful demonstrations per minute
+};
+
+Stats compute_stats(const std::vector<const TrialRow*>& rows, double time_limit_s);
+
+// Group keys: "task|method", "level|method", "method|task|level".
+std::map<std::string, Stats> group_stats(const std::vector<TrialRow>& rows, const std::vector<std::string>& fields,
+                                         double time_limit_s);
+
+std::string csv_header();
+std::string to_csv(const TrialRow& r);
+// Throws ConfigError on a malformed line.
+TrialRow from_csv(const std::string& line);
+
+}  // namespace sa::study

@@ -1,0 +1,115 @@
+#include "sa/study/metrics.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <sstream>
+
+#include "sa/common/error.hpp"
+#include "sa/common/stats.hpp"
+
+namespace sa::study {
+
+Stats compute_stats(const std::vector<const TrialRow*>& rows, double time_limit_s) {
+  Stats s;
+  s.n = static_cast<int>(rows.size());
+  if (s.n == 0) return s;
+  std::vector<double> insert, move, entire;
+  for (const TrialRow* r : rows) {
+    if (r->success) {
+      ++s.successes;
+      if (r->t_insert_s >= 0) insert.push_back(r->t_insert_s);
+    }
+    if (r->t_move_s >= 0) move.push_back(r->t_move_s);
+    entire.push_back(r->success ? r->t_entire_s : time_limit_s);
+  }
+  s.success_rate = static_cast<double>(s.successes) / s.n;
+  auto mean = [](const std::vector<double>& v) {
+    double m = 0;
+    for (double x : v) m += x;
+    return v.empty() ? -1.0 : m / static_cast<double>(v.size());
+  };
+  if (!insert.empty()) {
+    s.t_insert_mean = mean(insert);
+    s.t_insert_median = percentile(insert, 0.5);
+    s.t_insert_q1 = percentile(insert, 0.25);
+    s.t_insert_q3 = percentile(insert, 0.75);
+  }
+  if (!move.empty()) {
+    s.t_move_mean = mean(move);
+    s.t_move_median = percentile(move, 0.5);
+  }
+  s.t_entire_mean = mean(entire);
+  s.t_entire_median = percentile(entire, 0.5);
+  s.t_entire_q1 = percentile(entire, 0.25);
+  s.t_entire_q3 = percentile(entire, 0.75);
+  s.efficiency = s.t_entire_mean > 0 ? s.success_rate / s.t_entire_mean * 60.0 : 0.0;
+  return s;
+}
+
+std::map<std::string, Stats> group_stats(const std::vector<TrialRow>& rows, const std::vector<std::string>& fields,
+                                         double time_limit_s) {
+  std::map<std::string, std::vector<const TrialRow*>> groups;
+  for (const auto& r : rows) {
+    std::string key;
+    for (const auto& f : fields) {
+      if (!key.empty()) key += "|";
+      key += f == "task" ? r.task : f == "method" ? r.method : f == "level" ? r.level : std::string("?");
+    }
+    groups[key].push_back(&r);
+  }
+  std::map<std::string, Stats> out;
+  for (const auto& [k, v] : groups) out[k] = compute_stats(v, time_limit_s);
+  return out;
+}
+
+std::string csv_header() {
+  return "participant,level,task,method,rep,seed,success,failure_reason,t_move_s,t_insert_s,t_entire_s,"
+         "max_contact_force_n,final_depth_mm,sim_time_s,wall_time_s";
+}
+
+std::string to_csv(const TrialRow& r) {
+  char buf[512];
+  auto num = [](double x) {
+    if (x < 0) return std::string();
+    char b[32];
+    std::snprintf(b, sizeof(b), "%.4f", x);
+    return std::string(b);
+  };
+  std::snprintf(buf, sizeof(buf), "%d,%s,%s,%s,%d,%llu,%d,%s,%s,%s,%s,%.3f,%.4f,%.3f,%.3f", r.participant, r.level.c_str(),
+                r.task.c_str(), r.method.c_str(), r.rep, static_cast<unsigned long long>(r.seed), r.success ? 1 : 0,
+                r.failure_reason.c_str(), num(r.t_move_s).c_str(), num(r.t_insert_s).c_str(), num(r.t_entire_s).c_str(),
+                r.max_contact_force_n, r.final_depth_mm, r.sim_time_s, r.wall_time_s);
+  return buf;
+}
+
+TrialRow from_csv(const std::string& line) {
+  std::vector<std::string> f;
+  std::stringstream ss(line);
+  for (std::string item; std::getline(ss, item, ',');) f.push_back(item);
+  if (!line.empty() && line.back() == ',') f.emplace_back();
+  if (f.size() != 15) throw ConfigError("trials.csv: expected 15 fields, got " + std::to_string(f.size()) + ": " + line);
+  auto d = [](const std::string& s) { return s.empty() ? -1.0 : std::stod(s); };
+  TrialRow r;
+  try {
+    r.participant = std::stoi(f[0]);
+    r.level = f[1];
+    r.task = f[2];
+    r.method = f[3];
+    r.rep = std::stoi(f[4]);
+    r.seed = std::stoull(f[5]);
+    r.success = f[6] == "1";
+    r.failure_reason = f[7];
+    r.t_move_s = d(f[8]);
+    r.t_insert_s = d(f[9]);
+    r.t_entire_s = d(f[10]);
+    r.max_contact_force_n = d(f[11]);
+    r.final_depth_mm = d(f[12]);
+    r.sim_time_s = d(f[13]);
+    r.wall_time_s = d(f[14]);
+  } catch (const std::exception& e) {
+    throw ConfigError("trials.csv: malformed line '" + line + "': " + e.what());
+  }
+  return r;
+}
+
+}  // namespace sa::study
