@@ -54,6 +54,8 @@ void OperatorModel::enter(Activity a, double t) noexcept {
   activity_ = a;
   entered_at_ = t;
   last_progress_t_ = t;
+  stall_height_ = 1e9;
+  stall_since_ = t;
 }
 
 void OperatorModel::step(const OperatorInput& in, double dt, OperatorOutput& out) noexcept {
@@ -116,7 +118,14 @@ void OperatorModel::step(const OperatorInput& in, double dt, OperatorOutput& out
       servo_lateral(Eigen::Vector2d::Zero(), 1.0);
       x_h_.z() -= kDescendSpeed * dt;
       const bool felt = in.feels_force && felt_push > kContactFelt;
-      const bool seen_contact = !in.feels_force && in.seen.valid && seen_height(in) < 0.5e-3;
+      // Without feel: the peg is seen at the surface, or seen to stop going down while the
+      // hand keeps descending (the depth estimate may be biased).
+      if (in.seen.valid && seen_height(in) < stall_height_ - 0.5e-3) {
+        stall_height_ = seen_height(in);
+        stall_since_ = t;
+      }
+      const bool stalled = t - stall_since_ > 0.4 && t - entered_at_ > 0.6;
+      const bool seen_contact = !in.feels_force && in.seen.valid && (seen_height(in) < 0.3e-3 || stalled);
       if (felt || seen_contact) {
         contact_grip_z_ = x_L.z();
         best_depth_ = seen_depth;

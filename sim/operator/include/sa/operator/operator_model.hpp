@@ -76,6 +76,7 @@ class OperatorModel {
   double best_depth_ = 0.0;                         // deepest seen depth
   double last_progress_t_ = 0.0;
   int reactions_ = 0;
+  double stall_height_ = 1e9, stall_since_ = 0.0;  // seen height while descending (unilateral)
   Eigen::Vector2d search_center_ = Eigen::Vector2d::Zero();
   std::array<double, 9> tremor_phase_{};
 };
