@@ -16,6 +16,7 @@ vars:
   live: "false"
   time_limit_s: "60"
   trace_file: ""
+  force_limit_n: "80"
 processes:
   - name: follower_sim
     restart: on-failure
@@ -42,7 +43,7 @@ processes:
     restart: on-failure
     components:
       - type: follower_control
-        params: {task: "${task}", mode: "${method}"}
+        params: {task: "${task}", mode: "${method}", force_limit_n: "${force_limit_n}"}
   - name: state_understanding
     components:
       - type: state_understanding

@@ -1,0 +1,60 @@
+// One trial of the real graph in lockstep: determinism and the failure paths.
+#include "sa/study/trial_runner.hpp"
+
+#include <gtest/gtest.h>
+
+#include <regex>
+
+namespace {
+
+using sa::study::run_trial;
+using sa::study::TrialSpec;
+
+std::string without_wall_time(const std::string& json) {
+  return std::regex_replace(json, std::regex("\"wall_time_s\": [0-9.]+"), "");
+}
+
+TEST(TrialRunner, SameSeedSameResult) {
+  TrialSpec s;
+  s.task = "C";
+  s.method = "shared";
+  s.level = "intermediate";
+  s.seed = 4;
+  s.time_limit_s = 6.0;
+  const auto a = run_trial(s);
+  const auto b = run_trial(s);
+  EXPECT_EQ(without_wall_time(a.json), without_wall_time(b.json));
+  s.seed = 5;
+  const auto c = run_trial(s);
+  EXPECT_NE(without_wall_time(a.json), without_wall_time(c.json)) << "the seed matters";
+  EXPECT_GT(a.sim_time_s, 0.0);
+}
+
+TEST(TrialRunner, TimeoutIsReportedAsSuch) {
+  TrialSpec s;
+  s.task = "F";
+  s.method = "unilateral";
+  s.level = "novice";
+  s.time_limit_s = 3.0;  // nobody inserts F in 3 s
+  const auto r = run_trial(s);
+  EXPECT_FALSE(r.success);
+  EXPECT_EQ(r.failure_reason, "timeout");
+  EXPECT_DOUBLE_EQ(r.t_entire_s, 3.0);
+  EXPECT_NEAR(r.sim_time_s, 3.0, 0.01);
+}
+
+TEST(TrialRunner, SafetyViolationIsReportedAsSuch) {
+  TrialSpec s;
+  s.task = "C";
+  s.method = "bilateral";
+  s.level = "novice";
+  s.time_limit_s = 20.0;
+  s.extra_vars["force_limit_n"] = "3";  // any firm press trips the follower's safety stop
+  const auto r = run_trial(s);
+  EXPECT_FALSE(r.success);
+  EXPECT_EQ(r.failure_reason, "safety_stop");
+  EXPECT_LT(r.sim_time_s, 20.0);
+  EXPECT_EQ(r.t_entire_s, 20.0) << "failed trials count as the time limit";
+}
+
+}  // namespace
