@@ -33,8 +33,12 @@ using robot_model::Vector7;
 
 struct FollowerConfig {
   teleop::Mode mode = teleop::Mode::bilateral;
+  // Stiffness of the vendor's joint impedance example. Damping D_i = 2 sqrt(K_i M_ii) with
+  // M from the model at the ready pose with the peg (critical per joint), rounded. The
+  // vendor's D (50,50,50,50,30,25,15) puts joint 7 past the stability limit of a 1 kHz
+  // zero-order-hold velocity feedback on a rigid arm: D T / M_77 = 15e-3 / 0.0067 = 2.2 > 2.
   Vector7 k_q = (Vector7() << 600, 600, 600, 600, 250, 150, 50).finished();  // Nm/rad
-  Vector7 d_q = (Vector7() << 50, 50, 50, 50, 30, 25, 15).finished();        // Nm s/rad
+  Vector7 d_q = (Vector7() << 40, 60, 50, 50, 8, 6, 1.5).finished();         // Nm s/rad
   Vector6 lambda2 = (Vector6() << 0, 0, 0, 1, 1, 0).finished();             // EE-frame skill selection
   double feedback_scale = 1.0;
   double feedback_cutoff_hz = 30.0;  // low-pass on f_ext before feedback; <= 0: none
