@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <numbers>
 #include <vector>
 
@@ -13,6 +14,12 @@ namespace sa::sim {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 namespace rm = robot_model;
 
 double percentile(std::vector<double> v, double p) {
@@ -36,30 +43,45 @@ struct JointImpedance {
 
 template <typename Control>
 SimBenchmarkCase run_case(const char* name, FollowerScene& scene, int ticks, Control&& control) {
+  if (ticks < 1) ticks = 1;
   SimBenchmarkCase c;
   c.name = name;
   std::vector<double> tick_us;
   tick_us.reserve(static_cast<size_t>(ticks));
-  double ctrl_s = 0.0, contacts = 0.0;
+  double ctrl_s = 0.0, sim_cpu_s = 0.0, contacts = 0.0, substeps = 0.0;
   int contact_ticks = 0;
   rm::Vector7 tau;
   for (int k = 0; k < ticks; ++k) {
-    const auto t0 = Clock::now();
+    const double c0 = thread_cpu_seconds();
     control(k, scene.robot(), tau);
+    const double c1 = thread_cpu_seconds();
     const auto t1 = Clock::now();
     scene.tick(tau);
     const auto t2 = Clock::now();
-    ctrl_s += std::chrono::duration<double>(t1 - t0).count();
+    const double c2 = thread_cpu_seconds();
+    ctrl_s += c1 - c0;
+    sim_cpu_s += c2 - c1;
+    substeps += scene.world().tick_substeps();
     tick_us.push_back(std::chrono::duration<double, std::micro>(t2 - t1).count());
     const int n = scene.ground_truth().contact_count;
     contacts += n;
     contact_ticks += n > 0;
     c.max_penetration = std::max(c.max_penetration, scene.ground_truth().max_penetration);
+    c.max_radial_penetration = std::max(c.max_radial_penetration, scene.ground_truth().max_radial_penetration);
+    // Stop before an unstable solver (QuickStep with few iterations) drives ODE into NaNs,
+    // which it answers with an internal assertion that aborts the process.
+    if (!scene.robot().dq.allFinite() || scene.robot().dq.cwiseAbs().maxCoeff() > 50.0) {
+      c.diverged = true;
+      ticks = k + 1;
+      break;
+    }
   }
   double sum = 0.0;
   for (double x : tick_us) sum += x;
   c.ticks = ticks;
-  c.us_per_tick = sum / ticks;
+  c.wall_us_per_tick = sum / ticks;
+  c.us_per_tick = 1e6 * sim_cpu_s / ticks;
+  c.mean_substeps = substeps / ticks;
   c.us_per_tick_p99 = percentile(tick_us, 0.99);
   c.controller_us_per_tick = 1e6 * ctrl_s / ticks;
   const double period_us = 1e6 * scene.world().stepper().control_period;

@@ -32,8 +32,26 @@ PegHoleCollider::PegHoleCollider(PegGeometry peg, HoleGeometry hole, ColliderSet
   if (!(hole_.outer_half_x > hole_.bore.circumradius() && hole_.outer_half_y > hole_.bore.circumradius())) {
     bad("the fixture's top surface must be larger than the bore");
   }
+  bore_r2_ = hole_.bore.circumradius() * hole_.bore.circumradius();
+  peg_r2_ = peg_.section.circumradius() * peg_.section.circumradius();
   ring_a_.resize(peg_.section.samples().size());
   ring_b_.resize(hole_.bore.samples().size());
+  auto make_grid = [](const Profile& p) {
+    const auto& s = p.samples();
+    const int n = static_cast<int>(s.size());
+    const int fine = std::max(1, n / 8);
+    std::vector<std::uint8_t> g(s.size(), 0);
+    for (int k = 0; k < n; ++k) {
+      if (p.is_polygon()) {
+        g[static_cast<size_t>(k)] = s[static_cast<size_t>(k)].vertex ? 3 : 0;
+      } else {
+        g[static_cast<size_t>(k)] = static_cast<std::uint8_t>((k % fine == 0 ? 1 : 0) | (k % (2 * fine) == 0 ? 2 : 0));
+      }
+    }
+    return g;
+  };
+  grid_a_ = make_grid(peg_.section);
+  grid_b_ = make_grid(hole_.bore);
   candidates_.reserve(4 * (ring_a_.size() + ring_b_.size()) + 16);
   order_.reserve(candidates_.capacity());
 }
@@ -48,6 +66,8 @@ PegHoleCollider::Eval PegHoleCollider::eval_peg_rim(const Eigen::Isometry3d& H_T
   const Eigen::Vector3d p = H_T_P * Eigen::Vector3d(s.point.x(), s.point.y(), 0.0);
   if (p.z() >= skin || p.z() <= -(hole_.depth + hole_.base_thickness)) return e;
   if (std::abs(p.x()) > hole_.outer_half_x || std::abs(p.y()) > hole_.outer_half_y) return e;
+  // Fast reject (most samples of a peg in the bore): over the bore and above its bottom.
+  if (p.z() >= -hole_.depth + skin && inside_bore_fast(p.x(), p.y())) return e;
   // Polygon bores: separation from the most violated face (a peg corner in a bore corner
   // presses on faces, and its neighbours on the peg's edges supply the other face).
   Eigen::Vector2d n2;
@@ -88,6 +108,7 @@ PegHoleCollider::Eval PegHoleCollider::eval_bore_rim(const Eigen::Isometry3d& H_
   const Eigen::Vector3d b(s.point.x(), s.point.y(), 0.0);
   const Eigen::Vector3d bp = P_T_H * b;
   if (bp.z() >= skin || bp.z() <= -peg_.length) return e;
+  if (!inside_peg_fast(bp.x(), bp.y())) return e;
   Eigen::Vector2d m2;
   const double sd = peg_.section.signed_distance(bp.head<2>(), &m2);
   if (sd >= 0.0) return e;
@@ -108,13 +129,61 @@ PegHoleCollider::Eval PegHoleCollider::eval_bore_rim(const Eigen::Isometry3d& H_
   return e;
 }
 
+// Quick rejections matching the first tests of the eval functions.
+bool PegHoleCollider::maybe_peg_rim(const Eigen::Isometry3d& H_T_P, const Profile::Sample& s) const noexcept {
+  const Eigen::Matrix3d& R = H_T_P.linear();
+  const Eigen::Vector3d& t = H_T_P.translation();
+  const double x = R(0, 0) * s.point.x() + R(0, 1) * s.point.y() + t.x();
+  const double y = R(1, 0) * s.point.x() + R(1, 1) * s.point.y() + t.y();
+  const double z = R(2, 0) * s.point.x() + R(2, 1) * s.point.y() + t.z();
+  if (z >= settings_.face_skin) return false;
+  return !(z >= -hole_.depth + settings_.face_skin && inside_bore_fast(x, y));
+}
+
+bool PegHoleCollider::maybe_bore_rim(const Eigen::Isometry3d& P_T_H, const Profile::Sample& s) const noexcept {
+  const Eigen::Matrix3d& R = P_T_H.linear();
+  const Eigen::Vector3d& t = P_T_H.translation();
+  const double x = R(0, 0) * s.point.x() + R(0, 1) * s.point.y() + t.x();
+  const double y = R(1, 0) * s.point.x() + R(1, 1) * s.point.y() + t.y();
+  const double z = R(2, 0) * s.point.x() + R(2, 1) * s.point.y() + t.z();
+  if (z >= settings_.face_skin || z <= -peg_.length) return false;
+  return inside_peg_fast(x, y);
+}
+
+// Cheap interior tests (no square root, no normal): circles by squared radius, polygons by
+// their face lines.
+bool PegHoleCollider::inside_bore_fast(double x, double y) const noexcept {
+  const Profile& b = hole_.bore;
+  if (!b.is_polygon()) return x * x + y * y < bore_r2_;
+  const auto& n = b.face_normals();
+  const auto& o = b.face_offsets();
+  for (size_t i = 0; i < n.size(); ++i) {
+    if (n[i].x() * x + n[i].y() * y >= o[i]) return false;
+  }
+  return true;
+}
+
+bool PegHoleCollider::inside_peg_fast(double x, double y) const noexcept {
+  const Profile& b = peg_.section;
+  if (!b.is_polygon()) return x * x + y * y < peg_r2_;
+  const auto& n = b.face_normals();
+  const auto& o = b.face_offsets();
+  for (size_t i = 0; i < n.size(); ++i) {
+    if (n[i].x() * x + n[i].y() * y >= o[i]) return false;
+  }
+  return true;
+}
+
 void PegHoleCollider::push_candidate(const Eval& e) noexcept {
   if (candidates_.size() < candidates_.capacity()) candidates_.push_back(e);
 }
 
 template <typename EvalAt>
-void PegHoleCollider::reduce_ring(const std::vector<Eval>& ring, const Profile& profile, EvalAt&& eval_at) noexcept {
+void PegHoleCollider::reduce_ring(const std::vector<Eval>& ring, const Profile& profile, const std::vector<std::uint8_t>& grid,
+                                  EvalAt&& eval_at) noexcept {
   const int n = static_cast<int>(ring.size());
+  // Indices stay within (-n, 2n): wrap without a division.
+  auto wrap = [n](int i) { return i >= n ? i - n : (i < 0 ? i + n : i); };
   auto same = [&](int i, int j) {
     const Eval& a = ring[static_cast<size_t>(i)];
     const Eval& b = ring[static_cast<size_t>(j)];
@@ -122,7 +191,7 @@ void PegHoleCollider::reduce_ring(const std::vector<Eval>& ring, const Profile& 
   };
   int start = -1;
   for (int i = 0; i < n; ++i) {
-    if (!same(i, (i + n - 1) % n)) {
+    if (!same(i, i == 0 ? n - 1 : i - 1)) {
       start = i;
       break;
     }
@@ -130,20 +199,14 @@ void PegHoleCollider::reduce_ring(const std::vector<Eval>& ring, const Profile& 
   const double tol = settings_.plateau_tolerance;
   const bool circle = !profile.is_polygon();
   const double dparam = circle ? 2.0 * std::numbers::pi / n : 0.0;
-
   // Support points are material points on a fixed grid (circle: every 45 deg, every 90 deg
-  // for a full ring; polygon: the corners), so that a flat contact's support does not jump
-  // between ticks when its depths change by nanometres (that made resting contact chatter).
-  const int grid = circle ? std::max(1, n / 8) : 0;
-  // coarse: a run around most of the ring (a face standing on the bottom) gets the 90 deg
-  // grid, enough for a stable support without crowding out the wall contacts.
-  auto on_grid = [&](int k, bool coarse) {
-    if (!circle) return profile.samples()[static_cast<size_t>(k)].vertex;
-    return k % (coarse ? 2 * grid : grid) == 0;
-  };
+  // for a run around most of the ring; polygon: the corners), so that a flat contact's
+  // support does not jump between ticks when its depths change by nanometres (that made
+  // resting contact chatter). grid[k]: bit 0 fine grid, bit 1 coarse grid.
+  auto on_grid = [&](int k, bool coarse) { return (grid[static_cast<size_t>(k)] & (coarse ? 2 : 1)) != 0; };
 
   auto process_run = [&](int begin, int len, bool full) {
-    auto index = [&](int j) { return ((begin + j) % n + n) % n; };
+    auto index = [&](int j) { return wrap(begin + j); };
     auto at = [&](int j) -> const Eval& { return ring[static_cast<size_t>(index(j))]; };
     int jmax = 0;
     for (int j = 1; j < len; ++j) {
@@ -169,19 +232,20 @@ void PegHoleCollider::reduce_ring(const std::vector<Eval>& ring, const Profile& 
         if (r.hit && r.feature == deepest.feature && r.depth >= d0) deepest = r;
       }
     }
-    // On a circle a short plateau is one conformal contact (peg and bore of nearly equal
-    // radius): grid points on it would add near-parallel, redundant constraints.
-    const bool conformal = circle && hi - lo < n / 18;
+    const bool radial = is_radial(deepest.feature);
+    // On a circle a short plateau of a radial contact is one conformal contact (peg and bore
+    // of nearly equal radius): grid points on it would add near-parallel, redundant rows.
+    const bool conformal = circle && radial && hi - lo < n / 18;
     // An axial face (with its skin) supports the peg wherever the run touches it: every grid
     // point of the run, so that a resting face has a support that does not rock.
-    if (!is_radial(deepest.feature)) {
+    if (!radial) {
       lo = 0;
       hi = len - 1;
     }
     const bool coarse = 4 * len > 3 * n;
     double grid_depth = 0.0;
     int grid_points = 0;
-    if (!conformal || !is_radial(deepest.feature)) {
+    if (!conformal) {
       for (int j = lo; j <= hi; ++j) {
         if (on_grid(index(j), coarse)) {
           push_candidate(at(j));
@@ -194,10 +258,10 @@ void PegHoleCollider::reduce_ring(const std::vector<Eval>& ring, const Profile& 
     if (grid_points == 0 || deepest.depth > (1.0 + tol) * grid_depth) push_candidate(deepest);
     // The extremes of the contact region: a face's run ends (a crescent's horns reach beyond
     // the grid), a polygon wall plateau's ends (a flat face on a flat wall).
-    if (!is_radial(deepest.feature) && !full) {
+    if (!radial && !full) {
       push_candidate(at(0));
       push_candidate(at(len - 1));
-    } else if (is_radial(deepest.feature) && !circle && lo != hi) {
+    } else if (radial && !circle && lo != hi) {
       push_candidate(at(lo));
       push_candidate(at(hi));
     }
@@ -216,13 +280,13 @@ void PegHoleCollider::reduce_ring(const std::vector<Eval>& ring, const Profile& 
   }
   int i = 0;
   while (i < n) {
-    const int k = (start + i) % n;
+    const int k = wrap(start + i);
     if (!ring[static_cast<size_t>(k)].hit) {
       ++i;
       continue;
     }
     int len = 1;
-    while (i + len < n && same((start + i + len) % n, k)) ++len;
+    while (i + len < n && same(wrap(start + i + len), k)) ++len;
     process_run(k, len, false);
     i += len;
   }
@@ -250,9 +314,23 @@ int PegHoleCollider::run(const Eigen::Isometry3d& H_T_P, int capacity) noexcept 
 
   const Eigen::Isometry3d P_T_H = H_T_P.inverse();
   const auto& ps = peg_.section.samples();
-  for (size_t k = 0; k < ps.size(); ++k) ring_a_[k] = eval_peg_rim(H_T_P, ps[k]);
+  const size_t na = ps.size(), nb = hole_.bore.samples().size();
+  // Misses (most samples) only clear the flag: no full Eval is built for them.
+  for (size_t k = 0; k < na; ++k) {
+    if (maybe_peg_rim(H_T_P, ps[k])) {
+      ring_a_[k] = eval_peg_rim(H_T_P, ps[k]);
+    } else {
+      ring_a_[k].hit = false;
+    }
+  }
   const auto& bs = hole_.bore.samples();
-  for (size_t k = 0; k < bs.size(); ++k) ring_b_[k] = eval_bore_rim(H_T_P, P_T_H, bs[k]);
+  for (size_t k = 0; k < nb; ++k) {
+    if (maybe_bore_rim(P_T_H, bs[k])) {
+      ring_b_[k] = eval_bore_rim(H_T_P, P_T_H, bs[k]);
+    } else {
+      ring_b_[k].hit = false;
+    }
+  }
   for (auto* ring : {&ring_a_, &ring_b_}) {
     for (auto& e : *ring) {
       if (e.hit && e.depth > settings_.max_depth) {
@@ -263,8 +341,8 @@ int PegHoleCollider::run(const Eigen::Isometry3d& H_T_P, int capacity) noexcept 
     }
   }
 
-  reduce_ring(ring_a_, peg_.section, [&](const Profile::Sample& s) { return eval_peg_rim(H_T_P, s); });
-  reduce_ring(ring_b_, hole_.bore, [&](const Profile::Sample& s) { return eval_bore_rim(H_T_P, P_T_H, s); });
+  reduce_ring(ring_a_, peg_.section, grid_a_, [&](const Profile::Sample& s) { return eval_peg_rim(H_T_P, s); });
+  reduce_ring(ring_b_, hole_.bore, grid_b_, [&](const Profile::Sample& s) { return eval_bore_rim(H_T_P, P_T_H, s); });
   if (candidates_.empty()) return 0;
 
   order_.clear();

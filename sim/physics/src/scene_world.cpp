@@ -13,9 +13,11 @@ SceneWorld::SceneWorld(const Task& task, const StepperConfig& stepper, ContactMo
   if (stepper_.substeps < 1 || stepper_.substeps > 1000) throw ConfigError("stepper: substeps must be in 1..1000");
   if (!(stepper_.control_period > 0.0)) throw ConfigError("stepper: control_period must be > 0");
   if (stepper_.quick_iterations < 1) throw ConfigError("stepper: quick_iterations must be >= 1");
-  if (stepper_.max_substeps < stepper_.substeps || stepper_.max_substeps > 1000) {
-    throw ConfigError("stepper: max_substeps must be in substeps..1000");
-  }
+  // substeps is the floor: raising it raises the others with it.
+  stepper_.contact_substeps = std::max(stepper_.contact_substeps, stepper_.substeps);
+  stepper_.max_substeps = std::max(stepper_.max_substeps, stepper_.contact_substeps);
+  if (stepper_.max_substeps > 1000) throw ConfigError("stepper: contact_substeps and max_substeps must be <= 1000");
+  if (!(stepper_.contact_margin >= 0.0)) throw ConfigError("stepper: contact_margin must be >= 0");
   if (!(stepper_.impact_travel > 0.0) || !(stepper_.radial_impact_travel > 0.0)) {
     throw ConfigError("stepper: impact_travel and radial_impact_travel must be > 0");
   }
@@ -46,9 +48,10 @@ void SceneWorld::attach_peg(dBodyID body, const Eigen::Isometry3d& body_T_P) {
 }
 
 void SceneWorld::begin_tick() noexcept {
+  const bool touched = contacts_->tick_contacts() > 0;
   contacts_->begin_tick();
   int n = stepper_.substeps;
-  if (stepper_.max_substeps > n && peg_body_ != nullptr) {
+  if (peg_body_ != nullptr && (stepper_.contact_substeps > n || stepper_.max_substeps > n)) {
     const double T = stepper_.control_period;
     const Eigen::Matrix3d R_HO = task_.O_T_H.linear().transpose();
     const Eigen::Isometry3d O_T_P = geom_pose(peg_geom_.get());
@@ -67,6 +70,8 @@ void SceneWorld::begin_tick() noexcept {
     const double z_low = tip.z() - r * std::sqrt(std::max(0.0, 1.0 - axis.z() * axis.z()));
     const double skin = contact_model_.collider.face_skin;
     const double gap = z_low > -skin ? z_low : z_low + task_.hole_depth;
+    const int base = n;
+    if (touched || z_low < stepper_.contact_margin) want = std::max(want, static_cast<double>(stepper_.contact_substeps));
     // Velocity at the start of the tick and linearly extrapolated to its end with the last
     // tick's change; the larger bounds the travel during the tick.
     const Eigen::Vector3d v_tip = velocity_H(O_T_P.translation());
@@ -89,8 +94,8 @@ void SceneWorld::begin_tick() noexcept {
       }
     }
     n = static_cast<int>(std::min(want, static_cast<double>(stepper_.max_substeps)));
+    boosted_ticks_ += n > std::max(base, stepper_.contact_substeps);
   }
-  boosted_ticks_ += n > stepper_.substeps;
   tick_substeps_ = n;
 }
 
@@ -112,11 +117,8 @@ void SceneWorld::reset_history() noexcept {
 void SceneWorld::step_physics() noexcept {
   const double h = substep();
   contacts_->prepare(h);
-  if (stepper_.type == Stepper::kStep) {
-    dWorldStep(world_.get(), h);
-  } else {
-    dWorldQuickStep(world_.get(), h);
-  }
+  const int ok = stepper_.type == Stepper::kStep ? dWorldStep(world_.get(), h) : dWorldQuickStep(world_.get(), h);
+  step_failures_ += ok == 0;
   contacts_->finish(h);
 }
 

@@ -2,8 +2,13 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <fstream>
+#include <regex>
+#include <sstream>
 
 #include "sa/bench/bench.hpp"
+#include "sa/tools/bench_sim.hpp"
+#include "sa/preflight/netns.hpp"
 #include "sa/tools/command.hpp"
 
 namespace {
@@ -15,15 +20,88 @@ std::string self_exe() {
   return buf;
 }
 
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::string run_capture(const std::string& command) {
+  std::string out;
+  FILE* p = popen(command.c_str(), "r");
+  if (!p) return out;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) out.append(buf, n);
+  pclose(p);
+  return out;
+}
+
+double json_number(const std::string& json, const std::string& key) {
+  std::smatch m;
+  if (std::regex_search(json, m, std::regex("\"" + key + "\":([-0-9.eE+]+)"))) return std::stod(m[1]);
+  return 0.0;
+}
+
+// `sa bench rtt --netns`: two namespaces joined by a veth pair stand in for the two
+// hosts. The ping side runs as `ip netns exec A sa bench rtt --pong-netns B ...` (the
+// single-host benchmark with its pong side, and ddsperf pong, wrapped in namespace B),
+// so both figures cross the same veth pair with the same Cyclone configuration.
+int run_rtt_netns(double duration, uint32_t domain, bool json) {
+  std::string why;
+  if (!sa::preflight::NetnsPair::available(&why)) {
+    std::fprintf(stderr, "bench rtt --netns: %s\n", why.c_str());
+    return 2;
+  }
+  sa::preflight::NetnsPair pair("sab");
+  char tmpl[] = "/tmp/sa-rtt-netns-XXXXXX";
+  const std::string dir = mkdtemp(tmpl);
+  const std::string xml = dir + "/cyclonedds.xml";
+  std::ofstream(xml) << pair.dds_xml();
+  if (domain == 0) domain = 150 + static_cast<uint32_t>(getpid()) % 70;
+  char cmd[1024];
+  std::snprintf(cmd, sizeof(cmd), "%s%s bench rtt --json --duration %.3f --domain %u --pong-netns %s --dds-xml %s",
+                pair.exec_prefix(0).c_str(), self_exe().c_str(), duration, domain, pair.name(1).c_str(), xml.c_str());
+  const std::string out = run_capture(cmd);
+  pair.remove();
+  std::system(("rm -rf " + dir).c_str());
+  const auto brace = out.rfind('}');
+  const auto open = out.rfind('{', brace);
+  if (brace == std::string::npos || open == std::string::npos) {
+    std::fprintf(stderr, "bench rtt --netns: the ping side printed no result:\n%s\n", out.c_str());
+    return 1;
+  }
+  const std::string r = out.substr(open, brace - open + 1);
+  if (json) {
+    std::printf("%s,\"netns\":true,\"ping_address\":\"%s\",\"pong_address\":\"%s\"}\n", r.substr(0, r.size() - 1).c_str(),
+                pair.address(0).c_str(), pair.address(1).c_str());
+  } else {
+    std::printf("round trip across two network namespaces (%s <-> %s over a veth pair, unicast peers), %.0f-byte "
+                "sample, best effort\n",
+                pair.address(0).c_str(), pair.address(1).c_str(), json_number(r, "payload_bytes"));
+    std::printf("  %-10s p50 %8.1f us  p99 %8.1f us  (%.0f round trips, %.0f lost)\n", "sa::dds",
+                json_number(r, "project_p50_us"), json_number(r, "project_p99_us"), json_number(r, "project_samples"),
+                json_number(r, "project_lost"));
+    std::printf("  %-10s p50 %8.1f us  p99 %8.1f us  (%.0f round trips; half round trips doubled)\n", "ddsperf",
+                json_number(r, "ddsperf_p50_us"), json_number(r, "ddsperf_p99_us"), json_number(r, "ddsperf_samples"));
+    std::printf("  ratio      p50 %8.2f     p99 %8.2f\n", json_number(r, "ratio_p50"), json_number(r, "ratio_p99"));
+  }
+  return json_number(r, "project_samples") > 0 && json_number(r, "ddsperf_samples") > 0 ? 0 : 1;
+}
+
 void setup(CLI::App& app) {
   auto* bench = sa::tools::ensure_subcommand(app, "bench", "Benchmarks (figures next to their anchors)");
   bench->require_subcommand(1);
+  sa::tools::add_bench_sim(*bench);
 
   struct RttArgs {
     double duration = 5.0;
     bool json = false;
     uint32_t domain = 0;
     double idle = 3.0;
+    bool netns = false;
+    std::string pong_netns, dds_xml;
   };
   auto ra = std::make_shared<RttArgs>();
   auto* rtt = bench->add_subcommand(
@@ -31,11 +109,21 @@ void setup(CLI::App& app) {
   rtt->add_option("--duration", ra->duration, "Seconds per side (default 5)");
   rtt->add_option("--domain", ra->domain, "DDS domain (default: derived from the pid)");
   rtt->add_flag("--json", ra->json, "Machine-readable output");
+  rtt->add_flag("--netns", ra->netns,
+                "Across two network namespaces joined by a veth pair (the two-host round trip; needs root)");
+  rtt->add_option("--pong-netns", ra->pong_netns)->group("");  // internal: the ping side of --netns
+  rtt->add_option("--dds-xml", ra->dds_xml)->group("");
   rtt->callback([ra] {
+    if (ra->netns) {
+      sa::tools::set_exit_code(run_rtt_netns(ra->duration, ra->domain, ra->json));
+      return;
+    }
     sa::bench::RttOptions o;
     o.duration_s = ra->duration;
     o.domain = ra->domain;
     o.self_exe = self_exe();
+    o.pong_netns = ra->pong_netns;
+    if (!ra->dds_xml.empty()) o.dds_xml = read_text(ra->dds_xml);
     const auto r = sa::bench::run_rtt(o);
     const double r50 = r.ddsperf.p50_us > 0 ? r.project.p50_us / r.ddsperf.p50_us : 0.0;
     const double r99 = r.ddsperf.p99_us > 0 ? r.project.p99_us / r.ddsperf.p99_us : 0.0;

@@ -1,4 +1,4 @@
-// `sa bench sim --task T [--duration S] [--substeps N] [--solver step|quickstep] [--json]`
+// `sa bench sim --task T [--duration S] [--substeps N | --contact-substeps M] [--solver step|quickstep] [--json]`
 #include "sa/tools/bench_sim.hpp"
 
 #include <algorithm>
@@ -20,19 +20,22 @@ struct BenchSimArgs {
   std::string task = "C";
   double duration = 3.0;
   int substeps = 0;
-  bool fixed = false;
+  int contact_substeps = 0;
   std::string solver = "step";
   bool json = false;
 };
 
 std::string case_json(const sim::SimBenchmarkCase& c) {
   return fmt::format(
-      "{{\"ticks\": {}, \"us_per_tick\": {:.2f}, \"us_per_tick_p99\": {:.2f}, \"real_time_factor\": {:.1f}, "
+      "{{\"ticks\": {}, \"us_per_tick\": {:.2f}, \"wall_us_per_tick\": {:.2f}, \"wall_us_per_tick_p99\": {:.2f}, "
+      "\"real_time_factor\": {:.1f}, \"mean_substeps\": {:.3f}, "
       "\"controller_us_per_tick\": {:.2f}, \"real_time_factor_with_controller\": {:.1f}, \"mean_contacts\": {:.2f}, "
-      "\"contact_tick_fraction\": {:.3f}, \"final_depth_mm\": {:.3f}, \"max_penetration_um\": {:.3f}}}",
-      c.ticks, c.us_per_tick, c.us_per_tick_p99, c.real_time_factor, c.controller_us_per_tick,
+      "\"contact_tick_fraction\": {:.3f}, \"final_depth_mm\": {:.3f}, \"max_penetration_um\": {:.3f}, "
+      "\"max_radial_penetration_um\": {:.3f}, \"diverged\": {}}}",
+      c.ticks, c.us_per_tick, c.wall_us_per_tick, c.us_per_tick_p99, c.real_time_factor, c.mean_substeps,
+      c.controller_us_per_tick,
       c.real_time_factor_with_controller, c.mean_contacts, c.contact_tick_fraction, c.final_depth * 1e3,
-      c.max_penetration * 1e6);
+      c.max_penetration * 1e6, c.max_radial_penetration * 1e6, c.diverged ? "true" : "false");
 }
 
 void run(const BenchSimArgs& a) {
@@ -40,12 +43,16 @@ void run(const BenchSimArgs& a) {
   sim::SimBenchmarkOptions o;
   if (!(a.duration > 0.0 && a.duration <= 600.0)) throw ConfigError(fmt::format("--duration {} must be in (0, 600] s", a.duration));
   o.duration = a.duration;
-  if (a.substeps != 0) {
-    if (a.substeps < 1 || a.substeps > 64) throw ConfigError(fmt::format("--substeps {} must be in 1..64", a.substeps));
-    o.scene.stepper.substeps = a.substeps;
-    o.scene.stepper.max_substeps = std::max(o.scene.stepper.max_substeps, a.substeps);
+  auto& st = o.scene.stepper;
+  if (a.substeps < 0 || a.substeps > 64 || a.contact_substeps < 0 || a.contact_substeps > 64) {
+    throw ConfigError(fmt::format("--substeps {} / --contact-substeps {} must be in 1..64", a.substeps, a.contact_substeps));
   }
-  if (a.fixed) o.scene.stepper.max_substeps = o.scene.stepper.substeps;
+  if (a.substeps > 0) {
+    st.substeps = st.contact_substeps = st.max_substeps = a.substeps;
+  } else if (a.contact_substeps > 0) {
+    st.contact_substeps = std::max(a.contact_substeps, st.substeps);
+    st.max_substeps = std::max(st.max_substeps, st.contact_substeps);
+  }
   if (a.solver == "quickstep") {
     o.scene.stepper.type = sim::Stepper::kQuickStep;
   } else if (a.solver != "step") {
@@ -53,19 +60,24 @@ void run(const BenchSimArgs& a) {
   }
   const sim::SimBenchmarkResult r = sim::run_sim_benchmark(task, o);
   if (a.json) {
-    std::printf("{\"task\": \"%s\", \"solver\": \"%s\", \"substeps\": %d, \"control_period_ms\": %.3f, "
+    std::printf("{\"task\": \"%s\", \"solver\": \"%s\", \"substeps\": %d, \"contact_substeps\": %d, \"max_substeps\": %d, "
+                "\"control_period_ms\": %.3f, "
                 "\"free_motion\": %s, \"insertion\": %s}\n",
-                r.task.c_str(), r.solver.c_str(), r.substeps, 1e3 * o.scene.stepper.control_period,
+                r.task.c_str(), r.solver.c_str(), r.substeps, st.contact_substeps, st.max_substeps, 1e3 * st.control_period,
                 case_json(r.free_motion).c_str(), case_json(r.insertion).c_str());
   } else {
-    std::printf("follower simulator, task %s, %s, %d substeps per 1 ms tick, %.1f s per case\n", r.task.c_str(),
-                r.solver.c_str(), r.substeps, o.duration);
+    std::printf("follower simulator, task %s, %s, substeps per 1 ms tick: %d free, %d in contact, up to %d at impacts; "
+                "%.1f s per case\n",
+                r.task.c_str(), r.solver.c_str(), r.substeps, st.contact_substeps, st.max_substeps, o.duration);
     for (const auto* c : {&r.free_motion, &r.insertion}) {
-      std::printf("  %-12s %7.1f us/tick (p99 %6.1f)  %6.1fx real time  | + controller %5.1f us -> %6.1fx | "
-                  "contacts %.2f/substep in %3.0f%% of ticks, depth %.2f mm, max penetration %.2f um\n",
-                  c->name.c_str(), c->us_per_tick, c->us_per_tick_p99, c->real_time_factor, c->controller_us_per_tick,
+      std::printf("  %-12s %7.1f us/tick CPU (wall %.1f, p99 %.1f)  %6.1fx real time, %.2f substeps/tick | "
+                  "+ controller %5.1f us -> %6.1fx | contacts %.2f in %3.0f%% of ticks, depth %.2f mm, "
+                  "max penetration %.2f um (radial %.2f um)%s\n",
+                  c->name.c_str(), c->us_per_tick, c->wall_us_per_tick, c->us_per_tick_p99, c->real_time_factor,
+                  c->mean_substeps, c->controller_us_per_tick,
                   c->real_time_factor_with_controller, c->mean_contacts, 100.0 * c->contact_tick_fraction,
-                  c->final_depth * 1e3, c->max_penetration * 1e6);
+                  c->final_depth * 1e3, c->max_penetration * 1e6, c->max_radial_penetration * 1e6,
+                  c->diverged ? "  DIVERGED (stopped)" : "");
     }
   }
   set_exit_code(0);
@@ -79,8 +91,9 @@ void add_bench_sim(CLI::App& bench) {
                                         "contact-rich insertion (arm + peg + hole)");
   c->add_option("--task", args->task, "Task name or path")->capture_default_str();
   c->add_option("--duration", args->duration, "Simulated seconds per case")->capture_default_str();
-  c->add_option("--substeps", args->substeps, "Base physics substeps per tick (default: the simulator's)");
-  c->add_flag("--fixed-substeps", args->fixed, "Do not raise the substeps for axial impacts");
+  c->add_option("--substeps", args->substeps,
+                 "Fixed physics substeps per 1 ms tick (default: adaptive, 1 free / 4 in contact / up to 16 at impacts)");
+  c->add_option("--contact-substeps", args->contact_substeps, "Adaptive: substeps in contact (default 4)");
   c->add_option("--solver", args->solver, "step (dWorldStep, default) or quickstep (dWorldQuickStep)")
       ->capture_default_str();
   c->add_flag("--json", args->json, "One JSON object on stdout");

@@ -43,6 +43,19 @@ Eigen::Vector2d parse_pair(const std::string& text, const std::string& option, c
   return {v[0], v[1]};
 }
 
+// --substeps N: fixed N (no adaptation); --contact-substeps M: adaptive with M in contact.
+void apply_substeps(sa::sim::StepperConfig& st, int fixed, int contact) {
+  if (fixed < 0 || fixed > 64 || contact < 0 || contact > 64) {
+    throw sa::ConfigError(fmt::format("--substeps {} / --contact-substeps {} must be in 1..64", fixed, contact));
+  }
+  if (fixed > 0) {
+    st.substeps = st.contact_substeps = st.max_substeps = fixed;
+  } else if (contact > 0) {
+    st.contact_substeps = std::max(contact, st.substeps);
+    st.max_substeps = std::max(st.max_substeps, st.contact_substeps);
+  }
+}
+
 struct ProbeArgs {
   std::string task = "C";
   std::string offset = "0,0";
@@ -51,7 +64,7 @@ struct ProbeArgs {
   double duration = 3.0;
   double friction = -1.0;
   int substeps = 0;
-  bool fixed = false;
+  int contact_substeps = 0;
   bool json = false;
 };
 
@@ -67,13 +80,8 @@ void run_probe_command(const ProbeArgs& a) {
   o.push_force = a.push;
   o.duration = a.duration;
   if (a.friction >= 0.0) o.scene.contact.friction = a.friction;
-  auto& st = o.scene.stepper;
-  if (a.substeps > 0) {
-    if (a.substeps > 64) throw sa::ConfigError(fmt::format("--substeps {} must be in 1..64", a.substeps));
-    st.substeps = a.substeps;
-    st.max_substeps = std::max(st.max_substeps, st.substeps);
-  }
-  if (a.fixed) st.max_substeps = st.substeps;
+  apply_substeps(o.scene.stepper, a.substeps, a.contact_substeps);
+  const auto& st = o.scene.stepper;
   const sa::sim::ProbeResult r = sa::sim::run_probe(task, o);
   const double mu = a.friction >= 0.0 ? a.friction : task.friction;
   if (a.json) {
@@ -82,11 +90,11 @@ void run_probe_command(const ProbeArgs& a) {
         "\"max_radial_penetration_um\": %.3f, \"max_radial_excursion_um\": %.3f, \"max_contact_force_n\": %.3f, \"jammed\": %s, \"inserted\": %s, "
         "\"jam_depth_mm\": %.4f, \"time_to_insert_s\": %.3f, \"final_tilt_deg\": %.4f, \"radial_clearance_um\": %.2f, "
         "\"friction\": %.3f, \"body\": \"free_peg\", \"k_lateral_n_per_m\": %.1f, \"k_rotation_nm_per_rad\": %.1f, "
-        "\"substeps\": %d, \"max_substeps\": %d}\n",
+        "\"substeps\": %d, \"contact_substeps\": %d, \"max_substeps\": %d}\n",
         task.name.c_str(), r.final_depth * 1e3, r.max_depth * 1e3, r.max_penetration * 1e6, r.max_radial_penetration * 1e6, r.max_radial_excursion * 1e6,
         r.max_contact_force, r.jammed ? "true" : "false", r.inserted ? "true" : "false", r.jam_depth * 1e3,
         r.time_to_insert, r.final_tilt * 180.0 / std::numbers::pi, task.radial_clearance() * 1e6, mu, o.k_lateral,
-        o.k_rotation, st.substeps, st.max_substeps);
+        o.k_rotation, st.substeps, st.contact_substeps, st.max_substeps);
   } else {
     std::printf("task %s (%s), free peg held by a tip spring-damper (%.0f N/m, %.0f Nm/rad), push %.1f N for %.2f s\n",
                 task.name.c_str(), task.description.c_str(), o.k_lateral, o.k_rotation, o.push_force, o.duration);
@@ -120,8 +128,9 @@ void setup(CLI::App& app) {
   probe->add_option("--push-n", args->push, "Axial push force, N")->capture_default_str();
   probe->add_option("--duration", args->duration, "Simulated time, s")->capture_default_str();
   probe->add_option("--friction", args->friction, "Override the material pair's Coulomb coefficient");
-  probe->add_option("--substeps", args->substeps, "Base physics substeps per 1 ms tick (default: the simulator's)");
-  probe->add_flag("--fixed-substeps", args->fixed, "Do not raise the substeps for axial impacts");
+  probe->add_option("--substeps", args->substeps,
+                    "Fixed physics substeps per 1 ms tick (default: adaptive, 1 free / 4 in contact / up to 16 at impacts)");
+  probe->add_option("--contact-substeps", args->contact_substeps, "Adaptive: substeps in contact (default 4)");
   probe->add_flag("--json", args->json, "One JSON object on stdout");
   probe->callback([args] { run_probe_command(*args); });
 

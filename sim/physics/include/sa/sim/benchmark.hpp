@@ -7,7 +7,8 @@
 //                  axis with a lateral preload against the bore wall, pushes it down and rocks
 //                  it (wiggle moment), so that 2-8 contacts are active most of the time.
 // Only FollowerScene::tick() is timed for "sim"; the controller's model evaluation is timed
-// separately ("controller"). Real-time factor = control period / time per tick.
+// separately ("controller"). Times are the thread's CPU time (robust on a shared machine);
+// the wall-clock mean is reported too. Real-time factor = control period / CPU time per tick.
 #include <string>
 
 #include "sa/sim/follower_scene.hpp"
@@ -26,15 +27,19 @@ struct SimBenchmarkOptions {
 struct SimBenchmarkCase {
   std::string name;
   int ticks = 0;
-  double us_per_tick = 0.0;          // FollowerScene::tick, mean
-  double us_per_tick_p99 = 0.0;
+  double us_per_tick = 0.0;          // FollowerScene::tick, mean thread CPU time
+  double us_per_tick_p99 = 0.0;      // p99 of the per-tick wall-clock time
+  double wall_us_per_tick = 0.0;     // mean wall-clock time
+  double mean_substeps = 0.0;        // physics substeps per tick (adaptive)
   double controller_us_per_tick = 0.0;
   double real_time_factor = 0.0;     // control period / us_per_tick (sim only)
   double real_time_factor_with_controller = 0.0;
   double mean_contacts = 0.0;        // contact joints per substep
   double contact_tick_fraction = 0.0;  // ticks with at least one contact
   double final_depth = 0.0;          // m
-  double max_penetration = 0.0;      // m
+  double max_penetration = 0.0;      // m, geometric, any feature
+  double max_radial_penetration = 0.0;  // m, bore wall / peg side contacts
+  bool diverged = false;             // stopped: a joint rate exceeded 50 rad/s (unstable solver)
 };
 
 struct SimBenchmarkResult {

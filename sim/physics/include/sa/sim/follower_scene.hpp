@@ -16,6 +16,7 @@
 #include "sa/sim/arm_sim.hpp"
 #include "sa/sim/ground_truth.hpp"
 #include "sa/sim/scene_world.hpp"
+#include "sa/sim/sensing.hpp"
 
 namespace sa::sim {
 
@@ -41,6 +42,9 @@ struct RobotTruth {
   robot_model::Jacobian J_O = robot_model::Jacobian::Zero();   // EE geometric Jacobian, base frame
   robot_model::Jacobian J_EE = robot_model::Jacobian::Zero();  // same, EE frame
 };
+
+// What the sensing model starts from (SensingModel::update), from the true robot state.
+inline SensingInput sensing_input(const RobotTruth& r) { return SensingInput{r.q, r.dq, r.tau_J, r.tau_ext, r.J_EE}; }
 
 class FollowerScene {
  public:

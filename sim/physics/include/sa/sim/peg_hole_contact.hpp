@@ -117,8 +117,13 @@ class PegHoleCollider {
                      const Profile::Sample& s) const noexcept;
   // Appends the points chosen from one cyclic ring of evaluations to candidates_.
   template <typename EvalAt>
-  void reduce_ring(const std::vector<Eval>& ring, const Profile& profile, EvalAt&& eval_at) noexcept;
+  void reduce_ring(const std::vector<Eval>& ring, const Profile& profile, const std::vector<std::uint8_t>& grid,
+                   EvalAt&& eval_at) noexcept;
   void push_candidate(const Eval& e) noexcept;
+  bool inside_bore_fast(double x, double y) const noexcept;
+  bool maybe_peg_rim(const Eigen::Isometry3d& H_T_P, const Profile::Sample& s) const noexcept;
+  bool maybe_bore_rim(const Eigen::Isometry3d& P_T_H, const Profile::Sample& s) const noexcept;
+  bool inside_peg_fast(double x, double y) const noexcept;
   int run(const Eigen::Isometry3d& H_T_P, int capacity) noexcept;
 
   PegGeometry peg_;
@@ -126,6 +131,8 @@ class PegHoleCollider {
   ColliderSettings settings_;
   std::vector<Eval> ring_a_, ring_b_, candidates_;
   std::vector<int> order_;
+  std::vector<std::uint8_t> grid_a_, grid_b_;
+  double bore_r2_ = 0.0, peg_r2_ = 0.0;
   std::uint64_t ignored_deep_ = 0;
   std::array<ContactPoint, 32> last_{};
   int last_count_ = 0;

@@ -17,20 +17,28 @@ enum class Stepper {
   kQuickStep,  // dWorldQuickStep: projected Gauss-Seidel, quick_iterations sweeps
 };
 
-// Substeps: `substeps` physics steps per control tick, raised for a tick (up to
-// max_substeps) when the peg may hit a face within the tick: an axial face (top surface or
-// hole bottom) approached at v gives n = ceil(v * period / impact_travel); inside the bore,
-// the wall approached laterally (at the tip or at the mouth) gives
-// n = ceil(v * period / radial_impact_travel). v includes the change of the last tick
-// (the larger of the speed now and extrapolated to the end of the tick with the last
-// tick's change), so that a peg that starts to accelerate is caught early. An impact then overshoots by about one
-// substep's travel before the contact engages. In steady contact and in free motion the base
-// rate applies (sim/physics/README.md gives the measurements behind this).
+// Substeps per control tick (sim/physics/README.md has the measurements behind the choice):
+//  - `substeps` in free motion (the integration is first order: a fast 1 rad/s arm motion
+//    deviates from the model's exact trajectory by 0.4 % after 0.2 s at 1 substep);
+//  - `contact_substeps` while the peg touches the fixture or is within contact_margin of the
+//    top surface or inside the bore (contact/friction dynamics are first order in h: at 4,
+//    a wiggled tight peg's ratcheting rate is within ~20 % (arm) / 5 % (free peg) of the
+//    converged value, at 1 it is 70 % / 23 % too fast);
+//  - up to max_substeps when the peg may hit a face within the tick: an axial face (top
+//    surface or hole bottom) approached at v gives n = ceil(v * period / impact_travel);
+//    inside the bore, the wall approached laterally (at the tip or at the mouth) gives
+//    n = ceil(v * period / radial_impact_travel). v is the larger of the speed now and
+//    extrapolated to the end of the tick with the last tick's change, so that a peg that
+//    starts to accelerate is caught early. An impact then overshoots by about one
+//    substep's travel before the contact engages.
 struct StepperConfig {
   Stepper type = Stepper::kStep;
   int quick_iterations = 20;     // only for kQuickStep
-  int substeps = 1;              // base physics steps per control tick
-  int max_substeps = 16;         // cap for impacts (adaptive); = substeps disables adaptation
+  int substeps = 1;              // physics steps per control tick in free motion
+  int contact_substeps = 4;      // in or near contact (raised to substeps if lower)
+  double contact_margin = 1e-3;  // m, "near": lowest peg point this close above the top surface
+  int max_substeps = 16;         // cap for impacts (raised to contact_substeps if lower;
+                                 // equal disables the impact boost)
   double impact_travel = 5e-6;   // m, tolerated travel into an axial face per substep at impact
   double radial_impact_travel = 1e-6;  // m, same for the bore wall
   double control_period = 1e-3;  // s
@@ -41,6 +49,7 @@ struct StepperConfig {
 class SceneWorld {
  public:
   // Throws sa::ConfigError for an invalid stepper configuration (substeps < 1, period <= 0).
+  // stepper() reports the effective configuration (contact/max substeps raised to the floor).
   SceneWorld(const Task& task, const StepperConfig& stepper, ContactModel contact);
   SceneWorld(const SceneWorld&) = delete;
   SceneWorld& operator=(const SceneWorld&) = delete;
@@ -51,7 +60,9 @@ class SceneWorld {
   // Physics substeps of the current tick (chosen by begin_tick) and their length (s).
   int tick_substeps() const { return tick_substeps_; }
   double substep() const { return stepper_.control_period / tick_substeps_; }
-  // Ticks that ran more than the base substeps, since construction.
+  // dWorldStep/dWorldQuickStep calls that reported failure (out of memory), since construction.
+  std::uint64_t step_failures() const { return step_failures_; }
+  // Ticks that ran more than contact_substeps (impacts), since construction.
   std::uint64_t boosted_ticks() const { return boosted_ticks_; }
 
   // Puts the peg geom on `body` with the peg frame P at body_T_P in the body frame and
@@ -85,6 +96,7 @@ class SceneWorld {
   Eigen::Vector3d last_v_tip_ = Eigen::Vector3d::Zero(), last_v_mouth_ = Eigen::Vector3d::Zero();
   int tick_substeps_ = 1;
   std::uint64_t boosted_ticks_ = 0;
+  std::uint64_t step_failures_ = 0;
 };
 
 }  // namespace sa::sim

@@ -1,0 +1,131 @@
+// FollowerScene: the arm with the task's peg in front of the hole. Model vs simulator with
+// the peg tool, the true external torque/wrench against static equilibrium, and an arm-driven
+// insertion.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "sa/robot_model/robot_model.hpp"
+#include "sa/sim/follower_scene.hpp"
+#include "sa/sim/probe.hpp"
+
+namespace sa::sim {
+namespace {
+
+namespace rm = robot_model;
+
+std::string fmt_vec(const rm::Vector7& v) {
+  std::string s;
+  for (int i = 0; i < 7; ++i) s += std::to_string(v[i]) + " ";
+  return s;
+}
+
+TEST(FollowerScene, GravityCompensationFromTheModelHoldsTheArmWithTheTasksPeg) {
+  const Task task = load_task("D");
+  FollowerScene scene(task);
+  rm::RobotModel model(scene.description());
+  rm::ModelData md;
+  rm::Vector7 q0;
+  ASSERT_TRUE(scene.solve_ik(probe_pose({0.0, 0.0}, {0.0, 0.0}, 0.05), rm::panda_ready_q(), q0));
+  scene.set_q(q0);
+  // Model and simulator agree on the tool pose.
+  EXPECT_LT((scene.robot().O_T_EE.translation() - model.ee_pose(q0, md).translation()).norm(), 1e-9);
+  EXPECT_NEAR(scene.ground_truth().insertion_depth, -0.05, 1e-6);  // IK tolerance
+  double drift = 0.0;
+  for (int k = 0; k < 10000; ++k) {  // 10 s
+    model.gravity(scene.robot().q, md);
+    scene.tick(md.g);
+    drift = std::max(drift, (scene.robot().q - q0).cwiseAbs().maxCoeff());
+  }
+  std::printf("scene gravity hold: max joint drift over 10 s %.3e rad\n", drift);
+  EXPECT_LT(drift, 1e-6);
+  EXPECT_EQ(scene.ground_truth().contact_count, 0);
+  EXPECT_LT(scene.robot().tau_ext.norm(), 1e-12);
+}
+
+// tau = g + J^T F_cmd - D dq pressing the peg into the hole: at rest, the environment must
+// supply tau_ext = g - tau = -J^T F_cmd, i.e. F_ext = -F_cmd. The simulator's tau_ext is
+// computed from ODE's contact forces, so this checks it against the commanded torques.
+TEST(FollowerScene, TrueExternalTorqueBalancesTheCommandAtRest) {
+  const Task task = load_task("C");
+  FollowerScene scene(task);
+  rm::RobotModel model(scene.description());
+  rm::ModelData md;
+  rm::Vector7 q0;
+  // Centred, 0.2 mm above the bottom.
+  ASSERT_TRUE(scene.solve_ik(probe_pose({0.0, 0.0}, {0.0, 0.0}, -task.hole_depth + 0.2e-3), rm::panda_ready_q(), q0));
+  scene.set_q(q0);
+  const Eigen::Matrix3d R_OH = task.O_T_H.linear();
+  rm::Vector6 F_cmd;  // at the EE, base frame: down 20 N, sideways 4 N, a small moment
+  F_cmd << R_OH * Eigen::Vector3d(4.0, -2.0, -20.0), R_OH * Eigen::Vector3d(0.05, 0.1, 0.0);
+  rm::Vector7 tau;
+  for (int k = 0; k < 3000; ++k) {
+    const auto& r = scene.robot();
+    model.update(r.q, r.dq, md);
+    tau = md.g + md.J_O.transpose() * F_cmd - 5.0 * r.dq;
+    scene.tick(tau);
+  }
+  const auto& r = scene.robot();
+  const auto& g = scene.ground_truth();
+  ASSERT_LT(r.dq.norm(), 1e-4);  // at rest
+  EXPECT_TRUE(g.in_contact);
+  EXPECT_GT(g.insertion_depth, task.hole_depth - 10e-6);  // on the bottom
+  model.update(r.q, r.dq, md);
+  const rm::Vector7 expected = -md.J_O.transpose() * F_cmd;
+  std::printf("tau_ext  %s\nexpected %s\n", fmt_vec(r.tau_ext).c_str(), fmt_vec(expected).c_str());
+  EXPECT_LT((r.tau_ext - expected).norm(), 0.01 * expected.norm());
+  EXPECT_LT((r.F_ext_O + F_cmd).head<3>().norm(), 0.01 * F_cmd.head<3>().norm());
+  EXPECT_LT((r.F_ext_O + F_cmd).tail<3>().norm(), 0.01);
+  // EE frame: the same wrench rotated.
+  const Eigen::Matrix3d R = r.O_T_EE.linear();
+  EXPECT_LT((r.F_ext_EE.head<3>() - R.transpose() * r.F_ext_O.head<3>()).norm(), 1e-9);
+  // Contact force of the ground truth = the force part.
+  EXPECT_LT((g.contact_force_O - r.F_ext_O.head<3>()).norm(), 1e-9);
+}
+
+// The arm inserts the peg through a Cartesian impedance (model J, g, c; 20 kN/m lateral,
+// 50 Nm/rad) pushing 15 N (ramped over 0.5 s so that the arm's inertial coupling does not
+// throw the tip off the 35 um gap of task C before it enters).
+TEST(FollowerScene, ArmDrivenPushInsertsAnAlignedPegAndRestsOnTheSurfaceWhenOffset) {
+  const Task task = load_task("C");
+  for (const double offset : {0.02e-3, 1.0e-3}) {
+    FollowerScene scene(task);
+    rm::RobotModel model(scene.description());
+    rm::ModelData md;
+    rm::Vector7 q0;
+    const Eigen::Isometry3d start = probe_pose({offset, 0.0}, {0.0, 0.0}, 1e-3);
+    ASSERT_TRUE(scene.solve_ik(start, rm::panda_ready_q(), q0));
+    scene.set_q(q0);
+    const Eigen::Matrix3d R_OH = task.O_T_H.linear();
+    const Eigen::Isometry3d O_T_cmd = task.O_T_H * start;
+    double max_depth = -1.0;
+    for (int k = 0; k < 3000; ++k) {
+      const auto& r = scene.robot();
+      model.update(r.q, r.dq, md);
+      const Eigen::Isometry3d& T = md.O_T[8];
+      const rm::Vector6 V = md.J_O * r.dq;
+      const Eigen::Vector3d e = R_OH.transpose() * (O_T_cmd.translation() - T.translation());
+      const Eigen::Vector3d v = R_OH.transpose() * V.head<3>();
+      const double push = 15.0 * std::min(1.0, scene.time() / 0.5);
+      const Eigen::Vector3d f(20000 * e.x() - 300 * v.x(), 20000 * e.y() - 300 * v.y(), -push - 600 * v.z());
+      rm::Vector6 F;
+      F << R_OH * f, 50.0 * rm::rotation_error(O_T_cmd.linear(), T.linear()) - 2.0 * V.tail<3>();
+      scene.tick(md.J_O.transpose() * F + md.c + md.g - 2.0 * r.dq);
+      max_depth = std::max(max_depth, scene.ground_truth().insertion_depth);
+    }
+    if (offset < task.radial_clearance()) {
+      EXPECT_GE(max_depth, task.success_depth);
+      EXPECT_TRUE(scene.ground_truth().inserted);
+    } else {
+      EXPECT_LE(scene.ground_truth().insertion_depth, 0.0);
+      EXPECT_LT(max_depth, 20e-6);
+      EXPECT_TRUE(scene.ground_truth().in_contact);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace sa::sim
