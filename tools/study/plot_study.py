@@ -50,7 +50,8 @@ def main(out_dir):
                 med.append(g[f"{key}_median_s"])
                 lo.append(g[f"{key}_median_s"] - g[f"{key}_q1_s"])
                 hi.append(g[f"{key}_q3_s"] - g[f"{key}_median_s"])
-            ax.bar(xs, med, width, yerr=[lo, hi], capsize=3, label=m, color=COLORS.get(m))
+            if xs:
+                ax.bar(xs, med, width, yerr=[lo, hi], capsize=3, label=m, color=COLORS.get(m))
         ax.set_xticks(range(len(tasks)), tasks)
         ax.set_xlabel("task")
         ax.set_title(title + " (median, IQR)")
