@@ -1,0 +1,29 @@
+#pragma once
+// Storage behind sa::cdr::Schema, shared by the schema and the IDL parser.
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sa/cdr/types.hpp"
+
+namespace sa::cdr {
+
+struct Schema::Store {
+  std::vector<std::unique_ptr<Type>> types;                   // every node, append-only
+  std::map<std::string, const Type*, std::less<>> named;      // structs and enums by scoped name
+  std::map<std::string, const Type*, std::less<>> typedefs;   // aliases by scoped name
+  std::map<std::string, int64_t, std::less<>> constants;      // integer consts by scoped name
+  std::map<std::string, const Type*, std::less<>> interned;   // anonymous types by spelling
+  std::map<std::string, std::string, std::less<>> defined_at; // scoped name -> "origin:line"
+};
+
+// Parses `text` into `store`. Throws sa::ConfigError "origin:line:col: message". The caller
+// rolls back on error.
+void parse_idl(Schema::Store& store, std::string_view text, std::string_view origin,
+               Extensibility default_extensibility);
+
+// Edit distance, for "did you mean" suggestions.
+size_t edit_distance(std::string_view a, std::string_view b);
+
+}  // namespace sa::cdr

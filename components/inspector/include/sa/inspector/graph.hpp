@@ -1,0 +1,67 @@
+#pragma once
+// The live component graph: components from the sa/status heartbeat (host, process, state,
+// rates, jitter, deadline misses, topics written and read) joined with DDS discovery for the
+// participants that publish no status (other tools, non-project programs). Rendered as a
+// terminal table or as Graphviz dot.
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "sa/dds/endpoint.hpp"
+#include "sa/inspector/discovery.hpp"
+
+namespace sa::inspector {
+
+struct ComponentInfo {
+  std::string component, type, process, host, state, detail;
+  int pid = 0;
+  double rate_configured_hz = 0, rate_measured_hz = 0, jitter_p99_us = 0;
+  uint64_t ticks = 0, overruns = 0, deadline_misses = 0;
+  std::vector<std::string> writes, reads;
+  double age_s = 0;  // since its last status arrived
+};
+
+// A participant without component status, with what it writes and reads.
+struct OtherParticipant {
+  std::string label;  // ParticipantInfo::label()
+  std::string host;
+  std::vector<std::string> writes, reads;
+};
+
+struct GraphModel {
+  uint32_t domain = 0;
+  std::vector<ComponentInfo> components;  // sorted by host, process, name
+  std::vector<OtherParticipant> others;
+  size_t participants = 0;                // all discovered (remote) participants
+};
+
+// Latest sa/status sample per component (reliable, transient local: a new collector gets
+// the last status of every live component at once).
+class StatusCollector {
+ public:
+  explicit StatusCollector(dds::Participant& p);
+  // Takes new samples; returns how many arrived.
+  int poll();
+  // Components by name; age_s relative to now.
+  std::map<std::string, ComponentInfo> snapshot() const;
+
+ private:
+  struct Entry {
+    ComponentInfo info;
+    int64_t received_mono_ns = 0;
+  };
+  dds::Reader<sa_msg_ComponentStatus> reader_;
+  std::map<std::string, Entry> latest_;
+};
+
+// Joins status and discovery. A participant is matched to components by (host, pid).
+GraphModel build_graph(uint32_t domain, const std::map<std::string, ComponentInfo>& status, const Discovery& d);
+
+// Components whose status is older than this are shown as STALE.
+inline constexpr double kStaleStatusS = 3.0;
+
+std::string format_graph_table(const GraphModel& g);
+std::string format_graph_dot(const GraphModel& g);
+
+}  // namespace sa::inspector
