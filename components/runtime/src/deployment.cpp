@@ -1,7 +1,11 @@
 #include "sa/runtime/deployment.hpp"
 
+#include <arpa/inet.h>
+
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -235,17 +239,41 @@ DeploymentSpec parse_deployment(const std::string& raw_text, const std::string& 
   d.qos_overrides = parse_qos_overrides(root["qos_overrides"], file);
 
   if (const YAML::Node hosts = root["hosts"]) {
-    if (!hosts.IsSequence()) fail(hosts, file, "hosts must be a list");
+    if (!hosts.IsSequence()) fail(hosts, file, "hosts must be a list of {name:, address:, interface:}");
     for (const auto& h : hosts) {
       check_keys(h, file, "a host", {"name", "address", "interface"});
       HostSpec hs;
       hs.where = loc(h, file);
       if (!h["name"]) fail(h, file, "a host needs a name");
       hs.name = scalar(h["name"], file, "host name");
-      if (h["address"]) hs.address = scalar(h["address"], file, "address");
-      if (h["interface"]) hs.interface = scalar(h["interface"], file, "interface");
+      if (!valid_name(hs.name)) fail(h["name"], file, "host name '" + hs.name + "' must be 1-31 of [A-Za-z0-9_-]");
+      if (h["address"]) {
+        hs.address = scalar(h["address"], file, "address");
+        in_addr a{};
+        if (inet_pton(AF_INET, hs.address.c_str(), &a) != 1) {
+          fail(h["address"], file, "address '" + hs.address + "' must be an IPv4 address such as 192.168.1.10");
+        }
+      }
+      if (h["interface"]) {
+        hs.interface = scalar(h["interface"], file, "interface");
+        if (hs.interface.empty() || hs.interface.size() > 15 || hs.interface.find_first_of(" /") != std::string::npos) {
+          fail(h["interface"], file, "interface '" + hs.interface + "' is not a network interface name (1-15 characters)");
+        }
+      }
       if (d.find_host(hs.name)) fail(h, file, "duplicate host '" + hs.name + "'");
+      for (const auto& other : d.hosts) {
+        if (!hs.address.empty() && other.address == hs.address) {
+          fail(h["address"], file, "host '" + hs.name + "' has the same address as host '" + other.name + "'");
+        }
+      }
       d.hosts.push_back(hs);
+    }
+    for (const auto& hs : d.hosts) {
+      if (hs.address.empty() && !d.multicast) {
+        throw ConfigError(hs.where + ": host '" + hs.name +
+                          "' needs an address: with multicast: false the other hosts find it by unicast to "
+                          "that address");
+      }
     }
   }
 
@@ -257,7 +285,7 @@ DeploymentSpec parse_deployment(const std::string& raw_text, const std::string& 
   for (const auto& p : procs) {
     if (!p.IsMap()) fail(p, file, "a process must be a map (name:, components:)");
     check_keys(p, file, "a process", {"name", "host", "components", "restart", "max_restarts", "restart_backoff_s",
-                                      "depends_on"});
+                                      "heartbeat_timeout_s", "depends_on"});
     ProcessSpec ps;
     ps.where = loc(p, file);
     if (!p["name"]) fail(p, file, "a process needs a name");
@@ -271,8 +299,23 @@ DeploymentSpec parse_deployment(const std::string& raw_text, const std::string& 
       fail(p, file, "process '" + ps.name + "' needs a host: (the file has a hosts: section)");
     }
     if (p["restart"]) ps.restart = parse_restart(p["restart"], file);
-    if (p["max_restarts"]) ps.max_restarts = number<int>(p["max_restarts"], file, "max_restarts");
-    if (p["restart_backoff_s"]) ps.restart_backoff_s = number<double>(p["restart_backoff_s"], file, "backoff");
+    if (p["max_restarts"]) {
+      ps.max_restarts = number<int>(p["max_restarts"], file, "max_restarts");
+      if (ps.max_restarts < 0) fail(p["max_restarts"], file, "max_restarts must be >= 0");
+    }
+    if (p["restart_backoff_s"]) {
+      ps.restart_backoff_s = number<double>(p["restart_backoff_s"], file, "restart_backoff_s");
+      if (!(ps.restart_backoff_s >= 0 && ps.restart_backoff_s <= 600)) {
+        fail(p["restart_backoff_s"], file, "restart_backoff_s must be in [0, 600]");
+      }
+    }
+    if (p["heartbeat_timeout_s"]) {
+      ps.heartbeat_timeout_s = number<double>(p["heartbeat_timeout_s"], file, "heartbeat_timeout_s");
+      // The status heartbeat is 1 Hz: below 2 s a single late sample would kill the process.
+      if (!(ps.heartbeat_timeout_s == 0 || (ps.heartbeat_timeout_s >= 2 && ps.heartbeat_timeout_s <= 3600))) {
+        fail(p["heartbeat_timeout_s"], file, "heartbeat_timeout_s must be 0 (off) or in [2, 3600] s");
+      }
+    }
     if (p["depends_on"]) {
       for (const auto& dep : p["depends_on"]) ps.depends_on.push_back(scalar(dep, file, "depends_on"));
     }
@@ -307,7 +350,99 @@ DeploymentSpec parse_deployment(const std::string& raw_text, const std::string& 
       if (dep == p.name) throw ConfigError(p.where + ": a process cannot depend on itself");
     }
   }
+  // depends_on must be acyclic: depth-first search with colours.
+  std::map<std::string, int> colour;  // 0 new, 1 on the stack, 2 done
+  std::vector<std::string> path;
+  std::function<void(const ProcessSpec&)> visit = [&](const ProcessSpec& p) {
+    colour[p.name] = 1;
+    path.push_back(p.name);
+    for (const auto& dep : p.depends_on) {
+      if (colour[dep] == 1) {
+        std::string cycle;
+        for (auto it = std::find(path.begin(), path.end(), dep); it != path.end(); ++it) cycle += *it + " -> ";
+        throw ConfigError(p.where + ": depends_on has a cycle: " + cycle + dep);
+      }
+      if (colour[dep] == 0) visit(*d.find_process(dep));
+    }
+    path.pop_back();
+    colour[p.name] = 2;
+  };
+  for (const auto& p : d.processes) {
+    if (colour[p.name] == 0) visit(p);
+  }
   return d;
+}
+
+std::vector<const ProcessSpec*> DeploymentSpec::processes_on(std::string_view host) const {
+  std::vector<const ProcessSpec*> out;
+  for (const auto& p : processes) {
+    if (hosts.empty() || p.host == host) out.push_back(&p);
+  }
+  return out;
+}
+
+int max_participant_index(const DeploymentSpec& d) {
+  size_t most = 0;
+  for (const auto& h : d.hosts) most = std::max(most, d.processes_on(h.name).size());
+  if (d.hosts.empty()) most = d.processes.size();
+  // Each process is one participant; the launcher, its pre-flight link and a few
+  // tools (sa topic, sa graph, a recorder) need indices too.
+  return std::max<int>(20, static_cast<int>(most) + 12);
+}
+
+DdsPorts dds_ports(const DeploymentSpec& d) {
+  const int base = 7400 + 250 * static_cast<int>(d.domain);
+  return DdsPorts{base, base + 1, base + 10, base + 11 + 2 * max_participant_index(d)};
+}
+
+std::string host_dds_xml(const DeploymentSpec& d, std::string_view host) {
+  if (d.hosts.empty()) throw ConfigError(d.file + ": no hosts: section, so no per-host DDS configuration");
+  const HostSpec* self = d.find_host(host);
+  if (!self) {
+    std::string names;
+    for (const auto& h : d.hosts) names += (names.empty() ? "" : ", ") + h.name;
+    throw ConfigError(d.file + ": no host named '" + std::string(host) + "' (hosts: " + names + ")");
+  }
+  const DdsPorts ports = dds_ports(d);
+  std::string x;
+  x += "<CycloneDDS xmlns=\"https://cdds.io/config\">\n";
+  std::string file = d.file;  // "--" may not appear inside an XML comment
+  for (size_t i = file.find("--"); i != std::string::npos; i = file.find("--", i)) file.replace(i, 2, "-_");
+  x += "  <!-- Generated from " + file + " for host '" + self->name +
+       "' (sa launch --print-dds-config); edit the deployment's hosts: section, not this. -->\n";
+  x += "  <!-- UDP ports (domain " + std::to_string(d.domain) + "): unicast " + std::to_string(ports.unicast_first) +
+       "-" + std::to_string(ports.unicast_last) +
+       (d.multicast ? ", multicast " + std::to_string(ports.multicast_discovery) + "-" +
+                          std::to_string(ports.multicast_data)
+                    : std::string()) +
+       " -->\n";
+  x += "  <Domain id=\"any\">\n    <General>\n      <Interfaces>\n";
+  if (!self->interface.empty()) {
+    x += "        <NetworkInterface name=\"" + self->interface + "\"/>\n";
+  } else {
+    x += "        <NetworkInterface address=\"" + self->address + "\"/>\n";
+  }
+  x += "      </Interfaces>\n";
+  x += std::string("      <AllowMulticast>") + (d.multicast ? "true" : "false") + "</AllowMulticast>\n";
+  x += "    </General>\n    <Discovery>\n";
+  x += "      <ParticipantIndex>auto</ParticipantIndex>\n";
+  x += "      <MaxAutoParticipantIndex>" + std::to_string(max_participant_index(d)) + "</MaxAutoParticipantIndex>\n";
+  x += "      <Peers>\n";
+  // Every host including this one: with multicast off, processes on the same host
+  // also find each other only through the peer list.
+  for (const auto& h : d.hosts) {
+    if (!h.address.empty()) x += "        <Peer Address=\"" + h.address + "\"/>\n";
+  }
+  x += "      </Peers>\n    </Discovery>\n  </Domain>\n</CycloneDDS>\n";
+  return x;
+}
+
+dds::DomainConfig host_domain_config(const DeploymentSpec& d, std::string_view host) {
+  if (d.hosts.empty()) return dds::default_domain_config(d.domain);
+  dds::DomainConfig c;
+  c.domain_id = d.domain;
+  c.xml = host_dds_xml(d, host);
+  return c;
 }
 
 }  // namespace sa::runtime

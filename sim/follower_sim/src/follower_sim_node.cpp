@@ -5,6 +5,7 @@
 #include "sa/common/key_values.hpp"
 #include "sa/dds/topic_registry.hpp"
 #include "sa/follower_sim/start_pose.hpp"
+#include "sa/sim/brakes.hpp"
 #include "sa/sim/follower_scene.hpp"
 #include "sa/sim/sensing.hpp"
 
@@ -63,6 +64,8 @@ class FollowerSimNode final : public runtime::Component {
     sensing_ = std::make_unique<sim::SensingModel>(sensing, sc.stepper.control_period);
     q0_ = start_configuration(task, start);
     scene_->set_q(q0_);
+    const double brake_ms = p.get("brake_timeout_ms", 50.0, 1.0, 10000.0);
+    brakes_ = std::make_unique<sim::Brakes>(static_cast<int64_t>(std::ceil(brake_ms * 1e-3 * ctx.rate_hz())));
 
     command_in_ = ctx.reader(dds::topics::follower_torque_command());
     state_out_ = ctx.writer(dds::topics::follower_robot_state());
@@ -78,19 +81,24 @@ class FollowerSimNode final : public runtime::Component {
 
   void step(const runtime::TickInfo& t) noexcept override {
     sa_msg_JointTorque cmd{};
+    bool commanded = false;
     if (command_in_.take_latest(cmd) > 0) {
       const Vector7 tau = Eigen::Map<const Vector7>(cmd.tau);
       if (tau.allFinite()) {
         tau_ = tau;
-        released_ = true;
+        commanded = true;
       } else {
         ++rejected_;
       }
     }
-    if (released_) {
+    const bool braked = brakes_->update(commanded);
+    if (brakes_->take_just_engaged()) q_brake_ = scene_->robot().q;
+    if (!braked) {
       scene_->tick(tau_);
     } else {
-      scene_->set_q(q0_);  // brakes: hold the start configuration until a controller commands
+      // Brakes: the start configuration until a controller commands, then wherever the
+      // arm was when its controller fell silent.
+      scene_->set_q(brakes_->ever_commanded() ? q_brake_ : q0_);
     }
     ++ticks_;
     publish(t.now_ns);
@@ -100,7 +108,10 @@ class FollowerSimNode final : public runtime::Component {
     r.counter("rejected_commands", static_cast<int64_t>(rejected_));
     r.counter("depth_um", static_cast<int64_t>(1e6 * scene_->ground_truth().insertion_depth));
     r.counter("contacts", scene_->ground_truth().contact_count);
-    r.detail(released_ ? "running" : "brakes on (no torque command yet)");
+    r.counter("brake_engagements", brakes_->engagements());
+    r.detail(!brakes_->ever_commanded()       ? "brakes on (no torque command yet)"
+             : brakes_->engaged_by_timeout() ? "brakes on (torque commands stopped)"
+                                              : "running");
   }
 
  private:
@@ -140,7 +151,8 @@ class FollowerSimNode final : public runtime::Component {
   sim::SensingOutput sensed_;
   Vector7 q0_ = Vector7::Zero();
   Vector7 tau_ = Vector7::Zero();
-  bool released_ = false;
+  Vector7 q_brake_ = Vector7::Zero();
+  std::unique_ptr<sim::Brakes> brakes_;
   uint64_t ticks_ = 0, rejected_ = 0;
   dds::Reader<sa_msg_JointTorque> command_in_;
   dds::Writer<sa_msg_RobotState> state_out_;

@@ -5,6 +5,7 @@
 #include "sa/leader_sim/leader_arm_scene.hpp"
 #include "sa/leader_sim/leader_sim_node.hpp"
 #include "sa/robot_model/robot_model.hpp"
+#include "sa/sim/brakes.hpp"
 #include "sa/sim/sensing.hpp"
 
 namespace sa::leader_sim {
@@ -34,6 +35,8 @@ class LeaderSimNode final : public runtime::Component {
     scene_ = std::make_unique<LeaderArmScene>(d, substeps, 1.0 / ctx.rate_hz(), friction);
     q0_ = follower_sim::start_configuration(task, start);
     scene_->set_q(q0_);
+    const double brake_ms = p.get("brake_timeout_ms", 50.0, 1.0, 10000.0);
+    brakes_ = std::make_unique<sim::Brakes>(static_cast<int64_t>(std::ceil(brake_ms * 1e-3 * ctx.rate_hz())));
     model_ = std::make_unique<robot_model::RobotModel>(d);
     Params sp = p.sub("sensing");
     sensing_ = std::make_unique<sim::SensingModel>(
@@ -47,11 +50,12 @@ class LeaderSimNode final : public runtime::Component {
 
   void step(const runtime::TickInfo& t) noexcept override {
     sa_msg_JointTorque cmd{};
+    bool commanded = false;
     if (command_in_.take_latest(cmd) > 0) {
       const Vector7 tau = Eigen::Map<const Vector7>(cmd.tau);
       if (tau.allFinite()) {
         tau_ = tau;
-        released_ = true;
+        commanded = true;
       }
     }
     sa_msg_Wrench w{};
@@ -61,15 +65,17 @@ class LeaderSimNode final : public runtime::Component {
       if (h.allFinite()) hand_ = h;
     }
     Vector7 q, dq;
-    if (released_) {
+    const bool braked = brakes_->update(commanded);
+    if (brakes_->take_just_engaged()) scene_->state(q_brake_, dq);
+    if (!braked) {
       scene_->tick(tau_, hand_);
     } else {
-      scene_->set_q(q0_);
+      scene_->set_q(brakes_->ever_commanded() ? q_brake_ : q0_);  // see sa/sim/brakes.hpp
     }
     scene_->state(q, dq);
     model_->jacobians(q, data_);
     // What the arm's torque sensing sees of the hand: tau_ext = J_O^T w_O.
-    const Vector7 tau_ext = released_ ? Vector7(data_.J_O.transpose() * hand_) : Vector7::Zero();
+    const Vector7 tau_ext = !braked ? Vector7(data_.J_O.transpose() * hand_) : Vector7::Zero();
     sim::SensingInput in{q, dq, tau_, tau_ext, data_.J_EE};
     sensing_->update(in, sensed_);
     sa_msg_RobotState s{};
@@ -83,7 +89,10 @@ class LeaderSimNode final : public runtime::Component {
 
   void report(runtime::StatusReport& r) const noexcept override {
     r.counter("hand_force_mN", static_cast<int64_t>(1e3 * hand_.head<3>().norm()));
-    r.detail(released_ ? "running" : "brakes on (no torque command yet)");
+    r.counter("brake_engagements", brakes_->engagements());
+    r.detail(!brakes_->ever_commanded()       ? "brakes on (no torque command yet)"
+             : brakes_->engaged_by_timeout() ? "brakes on (torque commands stopped)"
+                                              : "running");
   }
 
  private:
@@ -95,7 +104,8 @@ class LeaderSimNode final : public runtime::Component {
   sim::SensingOutput sensed_;
   Vector7 q0_ = Vector7::Zero(), tau_ = Vector7::Zero();
   Vector6 hand_ = Vector6::Zero();
-  bool released_ = false;
+  Vector7 q_brake_ = Vector7::Zero();
+  std::unique_ptr<sim::Brakes> brakes_;
   dds::Reader<sa_msg_JointTorque> command_in_;
   dds::Reader<sa_msg_Wrench> hand_in_;
   dds::Writer<sa_msg_RobotState> state_out_;

@@ -5,6 +5,7 @@
 #include "sa/follower_sim/follower_sim_node.hpp"
 #include "sa/leader_sim/leader_sim_node.hpp"
 #include "sa/leader_control/leader_control_node.hpp"
+#include "sa/logger/logger_node.hpp"
 #include "sa/state_understanding/state_understanding_node.hpp"
 #include "sa/autonomy_allocator/autonomy_allocator_node.hpp"
 #include "sa/skill_library/skill_library_node.hpp"
@@ -32,6 +33,7 @@ void register_all_components() {
   autonomy_allocator::register_components(r);
   skill_library::register_components(r);
   camera_relay::register_components(r);
+  logger::register_components(r);
 }
 
 }  // namespace sa::catalog

@@ -9,6 +9,7 @@
 
 #include <cerrno>
 #include <cstdio>
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <memory>
@@ -19,8 +20,10 @@
 
 #include "sa/catalog/catalog.hpp"
 #include "sa/common/logging.hpp"
-#include "sa/launcher/status_table.hpp"
 #include "sa/dds/topic_registry.hpp"
+#include "sa/launcher/status_table.hpp"
+#include "sa/preflight/peer_link.hpp"
+#include "sa/preflight/preflight.hpp"
 #include "sa/runtime/process_host.hpp"
 
 namespace sa::launcher {
@@ -44,8 +47,18 @@ struct Child {
   bool running = false;
   bool gave_up = false;
   int64_t restart_at_ns = 0;
+  int64_t started_ns = 0;       // monotonic, last spawn
+  std::string unhealthy;        // why the launcher killed it (heartbeat), for the exit message
   std::unique_ptr<std::ofstream> log;
 };
+
+// Events worth telling the operator about as they happen (SPEC §8 cross-host safety).
+bool is_safety_event(std::string_view kind) {
+  return kind == "feedback_lost" || kind == "feedback_resumed" || kind == "stale_input" ||
+         kind == "input_resumed" || kind == "safety_stop" || kind == "input_rejected";
+}
+
+constexpr double kStartupGraceS = 10.0;  // a process must report status this soon after starting
 
 void sleep_ms(int ms) {
   timespec ts{ms / 1000, (ms % 1000) * 1'000'000L};
@@ -58,17 +71,45 @@ class Launcher {
 
   int run() {
     spec_ = runtime::load_deployment(o_.file, o_.vars);
-    if (spec_.executor == runtime::ExecutorKind::lockstep) return run_lockstep();
-    select_processes();
+    if (o_.print_dds_config) return print_dds_config();
+    if (spec_.executor == runtime::ExecutorKind::lockstep && !o_.check_only) return run_lockstep();
+    resolve_host();
+    if (!o_.check_only) select_processes();
+    catalog::register_all_components();
     runtime::install_stop_signals(stop_);
-    dds::Participant participant(dds::default_domain_config(spec_.domain));
+
+    preflight::Report report;
+    if (o_.preflight || o_.check_only) local_checks(report);
+    // The launcher joins DDS like its processes do: this host's generated configuration.
+    std::unique_ptr<dds::Participant> joined;
+    try {
+      joined = std::make_unique<dds::Participant>(host_.empty() ? dds::default_domain_config(spec_.domain)
+                                                                : runtime::host_domain_config(spec_, host_));
+    } catch (const std::exception& e) {
+      // E.g. the configured interface or address does not exist here (see the network item).
+      report.add({"dds join", preflight::Verdict::fail, std::string("cannot join DDS domain with the generated "
+                                                                    "configuration: ") + e.what()});
+      if (o_.check_only) return finish_check(report);
+      report_before_start(report);
+      return refuse();
+    }
+    dds::Participant& participant = *joined;
     StatusCollector status(participant);
     // A component may end the deployment (e.g. the trial monitor when the trial is over).
     dds::Reader<sa_msg_Command> commands(participant, dds::topics::command());
+    dds::Reader<sa_msg_Event> events(participant, dds::topics::event());
+    if (!spec_.hosts.empty() && !host_.empty()) {
+      link_ = std::make_unique<preflight::PeerLink>(participant, spec_, host_);
+    }
+    if (o_.preflight || o_.check_only) peer_checks(report);
+    if (o_.check_only) return finish_check(report);
+    if (o_.preflight && !report_before_start(report)) return refuse();
+    if (stop_.requested()) return 0;
     exe_ = self_exe();
 
-    spdlog::info("launching '{}' ({} process{}, domain {}); Ctrl-C stops", spec_.name, children_.size(),
-                 children_.size() == 1 ? "" : "es", spec_.domain);
+    spdlog::info("launching '{}'{} ({} process{}, domain {}); Ctrl-C stops", spec_.name,
+                 host_.empty() ? "" : " on host '" + host_ + "'", children_.size(), children_.size() == 1 ? "" : "es",
+                 spec_.domain);
     start_in_dependency_order(status);
 
     const int64_t t0 = monotonic_now_ns();
@@ -78,6 +119,8 @@ class Launcher {
       status.poll();
       reap(false);
       restart_due();
+      supervise_heartbeats(status);
+      watch_peers(status);
       const int64_t now = monotonic_now_ns();
       if (o_.duration_s && ns_to_s(now - t0) >= *o_.duration_s) stop_.request("duration reached");
       if (all_gave_up()) stop_.request("every process has exited");
@@ -86,13 +129,18 @@ class Launcher {
           stop_.request(std::string("shutdown requested (") + c.args + ")");
         }
       });
+      events.take_each([](const sa_msg_Event& e, const dds_sample_info_t&) {
+        if (is_safety_event(e.kind)) spdlog::warn("event {} from {}: {}", e.kind, e.header.source, e.detail);
+      });
       if (now >= next_table) {
         print_status(status);
         next_table = now + s_to_ns(std::max(o_.status_interval_s, 0.5));
       }
     }
     spdlog::info("stopping ({})", stop_.reason());
+    if (link_) link_->say_bye(stop_.reason());
     stop_children();
+    status.poll();
     print_status(status);
     bool failed = false;
     for (auto& c : children_) {
@@ -119,23 +167,242 @@ class Launcher {
     return 0;
   }
 
+  // Which host of the file this launcher is: --host, else the one whose address is
+  // configured here, else the only one.
+  void resolve_host() {
+    if (spec_.hosts.empty()) {
+      host_.clear();
+      return;
+    }
+    std::string names;
+    for (const auto& h : spec_.hosts) names += (names.empty() ? "" : ", ") + h.name;
+    if (!o_.host.empty()) {
+      if (!spec_.find_host(o_.host)) throw ConfigError(spec_.file + ": no host named '" + o_.host + "' (hosts: " + names + ")");
+      host_ = o_.host;
+      return;
+    }
+    host_ = preflight::detect_host(spec_, preflight::local_interfaces());
+    if (host_.empty() && spec_.hosts.size() == 1) host_ = spec_.hosts.front().name;
+    if (!host_.empty()) {
+      spdlog::info("this machine is host '{}' (its address is configured here); --host NAME overrides", host_);
+      return;
+    }
+    if (o_.check_only) return;  // host-independent checks only
+    throw ConfigError(spec_.file + ": this deployment has hosts (" + names +
+                      ") and this machine has none of their addresses; choose one with --host NAME");
+  }
+
   void select_processes() {
-    if (!spec_.hosts.empty() && o_.host.empty()) {
-      std::string names;
-      for (const auto& h : spec_.hosts) names += (names.empty() ? "" : ", ") + h.name;
-      throw ConfigError(spec_.file + ": this deployment has hosts (" + names + "); choose one with --host NAME");
-    }
-    if (!o_.host.empty() && !spec_.hosts.empty() && !spec_.find_host(o_.host)) {
-      throw ConfigError(spec_.file + ": no host named '" + o_.host + "'");
-    }
-    for (const auto& p : spec_.processes) {
-      if (!o_.host.empty() && !spec_.hosts.empty() && p.host != o_.host) continue;
+    for (const auto* p : spec_.processes_on(host_)) {
       Child c;
-      c.spec = &p;
-      if (!o_.log_dir.empty()) c.log = std::make_unique<std::ofstream>(o_.log_dir + "/" + p.name + ".log");
+      c.spec = p;
+      if (!o_.log_dir.empty()) c.log = std::make_unique<std::ofstream>(o_.log_dir + "/" + p->name + ".log");
       children_.push_back(std::move(c));
     }
-    if (children_.empty()) throw ConfigError(spec_.file + ": no processes for host '" + o_.host + "'");
+    if (children_.empty()) throw ConfigError(spec_.file + ": no processes for host '" + host_ + "'");
+  }
+
+  int print_dds_config() {
+    if (spec_.hosts.empty()) {
+      std::printf("<!-- %s has no hosts: section: single host, every process uses this (CYCLONEDDS_URI overrides) "
+                  "-->\n%s\n",
+                  spec_.file.c_str(), dds::loopback_domain_xml().c_str());
+      return 0;
+    }
+    std::string host = o_.host;
+    if (host.empty()) host = preflight::detect_host(spec_, preflight::local_interfaces());
+    if (!host.empty()) {
+      std::printf("%s", runtime::host_dds_xml(spec_, host).c_str());
+      return 0;
+    }
+    for (const auto& h : spec_.hosts) std::printf("%s\n", runtime::host_dds_xml(spec_, h.name).c_str());
+    return 0;
+  }
+
+  // ---- pre-flight ----------------------------------------------------------------
+
+  void local_checks(preflight::Report& r) {
+    r.add(preflight::check_deployment(spec_, host_));
+    const auto local = preflight::local_interfaces();
+    r.add(preflight::check_network(spec_, host_, local));
+    r.add(preflight::check_dds_config(spec_, host_));
+    r.add(preflight::check_realtime(spec_, runtime::probe_realtime_capabilities(), preflight::kernel_version()));
+    r.add(preflight::check_governor(preflight::read_cpu_governors()));
+    const int64_t t0 = monotonic_now_ns();
+    try {
+      const preflight::QosCheck q = preflight::check_qos_graph(spec_, host_);
+      spdlog::debug("QoS check took {:.3f} s", ns_to_s(monotonic_now_ns() - t0));
+      r.add(preflight::qos_item(q));
+    } catch (const std::exception& e) {  // e.g. no DDS domain for the check in this process
+      r.add({"qos", preflight::Verdict::warn, std::string("not checked: ") + e.what()});
+    }
+  }
+
+  void peer_checks(preflight::Report& r) {
+    if (spec_.hosts.size() < 2) return;
+    std::vector<std::string> others;
+    for (const auto& h : spec_.hosts) {
+      if (h.name != host_) others.push_back(h.name);
+    }
+    if (!link_) {
+      for (const auto& h : others) {
+        r.add({"peer " + h, preflight::Verdict::skip, "this machine's host is unknown; run --check --host NAME"});
+      }
+      return;
+    }
+    const double timeout = o_.peer_timeout_s.value_or(o_.check_only ? 5.0 : 60.0);
+    const auto ports = runtime::dds_ports(spec_);
+    spdlog::info("waiting up to {:.0f} s for host{} {} on DDS (domain {})", timeout, others.size() == 1 ? "" : "s",
+                 others.front() + (others.size() > 1 ? ", ..." : ""), spec_.domain);
+    const int64_t t0 = monotonic_now_ns();
+    const auto peers = link_->wait_for_peers(timeout, &stop_, [&](double elapsed, const std::vector<std::string>& m) {
+      spdlog::info("still waiting for host '{}' ({:.0f} s): start `sa launch {} --host {}` there", m.front(), elapsed,
+                   spec_.file, m.front());
+    });
+    const auto& self = link_->self();
+    for (const auto& h : others) {
+      const runtime::HostSpec* hs = spec_.find_host(h);
+      auto it = peers.find(h);
+      if (it == peers.end()) {
+        r.add({"peer " + h, preflight::Verdict::fail,
+               "no answer from host '" + h + "' (" + hs->address + ") on DDS within " +
+                   std::to_string(static_cast<int>(timeout)) + " s: is `sa launch " + spec_.file + " --host " + h +
+                   "` running there, on domain " + std::to_string(spec_.domain) + "? the firewalls must pass UDP " +
+                   std::to_string(ports.unicast_first) + "-" + std::to_string(ports.unicast_last) + " both ways"});
+        continue;
+      }
+      const auto& p = it->second;
+      char when[32];
+      std::snprintf(when, sizeof(when), "%.2f", ns_to_s(std::max<int64_t>(0, p.first_seen_mono_ns - t0)));
+      r.add({"peer " + h, preflight::Verdict::pass,
+             "host '" + h + "' (" + hs->address + ") answered after " + when + " s (launcher pid " +
+                 std::to_string(p.pid) + ")"});
+      if (p.hash != self.hash) {
+        r.add({"same deployment", preflight::Verdict::fail,
+               "deployment mismatch: this host '" + host_ + "' runs " + self.file + " (" + self.deployment +
+                   ", hash " + self.hash + "), host '" + h + "' runs " + p.file + " (" + p.deployment + ", hash " +
+                   p.hash + "); start both hosts with the same file and the same --set values"});
+      } else {
+        r.add({"same deployment", preflight::Verdict::pass,
+               "hosts '" + host_ + "' and '" + h + "' both run " + self.file + " (hash " + self.hash + ")"});
+      }
+      const auto samples = link_->ping(h, 32, 0.01, 0.5);
+      r.add(preflight::clock_item(h, preflight::estimate_clock(samples)));
+    }
+    if (const auto imp = link_->impostor()) {
+      r.add({"one launcher", o_.check_only ? preflight::Verdict::warn : preflight::Verdict::fail,
+             "another launcher already runs host '" + host_ + "' (pid " + std::to_string(imp->pid) + ", " + imp->file +
+                 ")" + (o_.check_only ? "" : "; stop it first")});
+    }
+  }
+
+  int finish_check(const preflight::Report& r) {
+    std::printf("pre-flight for '%s'%s:\n%s%s\n", spec_.name.c_str(),
+                host_.empty() ? "" : (" on host '" + host_ + "'").c_str(), r.format().c_str(), r.summary().c_str());
+    std::fflush(stdout);
+    linger();
+    return r.failed() ? kExitPreflightRefused : 0;
+  }
+
+  // Logs the report; false if it refuses the start.
+  bool report_before_start(const preflight::Report& r) {
+    const bool two_host = !spec_.hosts.empty();
+    for (const auto& i : r.items) {
+      const std::string line = fmt::format("pre-flight {} {}: {}", preflight::to_string(i.verdict), i.name, i.detail);
+      if (i.verdict == preflight::Verdict::fail) {
+        spdlog::error("{}", line);
+      } else if (i.verdict == preflight::Verdict::warn) {
+        spdlog::warn("{}", line);
+      } else if (two_host) {
+        spdlog::info("{}", line);
+      }
+    }
+    spdlog::info("pre-flight: {}", r.summary());
+    return !r.failed();
+  }
+
+  int refuse() {
+    spdlog::critical("pre-flight failed: refusing to start (details above; `sa launch {} --check` repeats the checks)",
+                     spec_.file);
+    linger();
+    return kExitPreflightRefused;
+  }
+
+  // Keep answering the other hosts' hellos for a moment, so that a host checking at the
+  // same time also completes its checks (and sees the same mismatch).
+  void linger() {
+    if (!link_) return;
+    const int64_t end = monotonic_now_ns() + 1500 * kNsPerMs;
+    while (monotonic_now_ns() < end && !stop_.requested()) sleep_ms(20);
+  }
+
+  // ---- supervision -----------------------------------------------------------------
+
+  // Kills a running process whose components stopped publishing sa/status (the
+  // process hangs, or its DDS side died); reap() then restarts it per policy.
+  void supervise_heartbeats(StatusCollector& status) {
+    const int64_t now = monotonic_now_ns();
+    std::map<std::string, ComponentHealth> snap;
+    bool have_snap = false;
+    for (auto& c : children_) {
+      if (!c.running || !c.unhealthy.empty() || c.spec->heartbeat_timeout_s <= 0) continue;
+      if (!have_snap) {
+        snap = status.snapshot();
+        have_snap = true;
+      }
+      int64_t latest = 0;
+      for (const auto& comp : c.spec->components) {
+        auto it = snap.find(comp.name);
+        if (it != snap.end() && it->second.pid == c.pid) latest = std::max(latest, it->second.received_mono_ns);
+      }
+      const double timeout = c.spec->heartbeat_timeout_s;
+      std::string why;
+      if (latest == 0 && ns_to_s(now - c.started_ns) > std::max(kStartupGraceS, timeout)) {
+        why = "published no status within " + std::to_string(static_cast<int>(std::max(kStartupGraceS, timeout))) +
+              " s of starting";
+      } else if (latest != 0 && ns_to_s(now - latest) > timeout) {
+        char b[96];
+        std::snprintf(b, sizeof(b), "published no status heartbeat for %.1f s (limit %.1f s)", ns_to_s(now - latest),
+                      timeout);
+        why = b;
+      }
+      if (why.empty()) continue;
+      spdlog::error("process '{}' (pid {}) {}: killing it", c.spec->name, c.pid, why);
+      c.unhealthy = why;
+      kill(c.pid, SIGKILL);
+    }
+  }
+
+  // Says when another host's components all go quiet (host or network lost) and when they return.
+  void watch_peers(StatusCollector& status) {
+    if (spec_.hosts.size() < 2 || host_.empty()) return;
+    const int64_t now = monotonic_now_ns();
+    if (now < next_peer_check_) return;
+    next_peer_check_ = now + 200 * kNsPerMs;
+    if (link_) {
+      for (const auto& b : link_->take_byes()) spdlog::warn("host '{}' stopped its launcher ({})", b.host, b.reason);
+    }
+    const auto snap = status.snapshot();
+    for (const auto& h : spec_.hosts) {
+      if (h.name == host_) continue;
+      int64_t latest = 0;
+      bool any_alive = false;
+      for (const auto& [name, ch] : snap) {
+        if (ch.host != h.name) continue;
+        latest = std::max(latest, ch.received_mono_ns);
+        any_alive = any_alive || ch.alive;
+      }
+      if (latest == 0) continue;
+      const bool lost = ns_to_s(now - latest) > 3.0 || !any_alive;
+      bool& was = peer_lost_[h.name];
+      if (lost && !was) {
+        spdlog::error("host '{}' LOST: no status from its components for {:.1f} s (network, or its launcher stopped)",
+                      h.name, ns_to_s(now - latest));
+      } else if (!lost && was) {
+        spdlog::info("host '{}' is back", h.name);
+      }
+      was = lost;
+    }
   }
 
   Child* find_child(const std::string& name) {
@@ -178,7 +445,7 @@ class Launcher {
       bool all = true;
       for (const auto& comp : c.spec->components) {
         auto it = snap.find(comp.name);
-        if (it == snap.end() || it->second.state != "ACTIVE") all = false;
+        if (it == snap.end() || it->second.state != "ACTIVE" || it->second.pid != c.pid) all = false;
       }
       if (all) return;
       reap(false);
@@ -216,6 +483,9 @@ class Launcher {
     c.pid = pid;
     c.fd = fds[0];
     c.running = true;
+    c.started_ns = monotonic_now_ns();
+    c.unhealthy.clear();
+    if (std::find(start_order_.begin(), start_order_.end(), &c) == start_order_.end()) start_order_.push_back(&c);
     spdlog::info("started process '{}' (pid {})", c.spec->name, pid);
   }
 
@@ -280,8 +550,9 @@ class Launcher {
       c.last_status = st;
       pump_output(0);
       const bool ok = WIFEXITED(st) && WEXITSTATUS(st) == 0;
-      const std::string how = WIFEXITED(st) ? "exited with code " + std::to_string(WEXITSTATUS(st))
-                                            : std::string("killed by signal ") + strsignal(WTERMSIG(st));
+      std::string how = WIFEXITED(st) ? "exited with code " + std::to_string(WEXITSTATUS(st))
+                                      : std::string("killed by signal ") + strsignal(WTERMSIG(st));
+      if (!c.unhealthy.empty()) how += " (unresponsive: " + c.unhealthy + ")";
       if (stopping) continue;
       const bool config_error = WIFEXITED(st) && WEXITSTATUS(st) == 2;
       const bool restart = !config_error && (c.spec->restart == runtime::RestartPolicy::always ||
@@ -328,8 +599,13 @@ class Launcher {
   }
 
   void stop_children() {
-    for (auto it = children_.rbegin(); it != children_.rend(); ++it) {
-      if (it->running) kill(it->pid, SIGTERM);
+    // Reverse start order: dependents stop before what they depend on.
+    std::set<Child*> signalled;
+    for (auto it = start_order_.rbegin(); it != start_order_.rend(); ++it) {
+      if ((*it)->running && signalled.insert(*it).second) kill((*it)->pid, SIGTERM);
+    }
+    for (auto& c : children_) {
+      if (c.running && !signalled.count(&c)) kill(c.pid, SIGTERM);
     }
     const int64_t deadline = monotonic_now_ns() + 1500 * kNsPerMs;
     while (monotonic_now_ns() < deadline) {
@@ -354,7 +630,36 @@ class Launcher {
     if (o_.status_interval_s <= 0 && !o_.on_status) return;
     std::map<std::string, int> restarts;
     for (const auto& c : children_) restarts[c.spec->name] = c.restarts;
-    const std::string table = format_status_table(status.snapshot(), 3.0, restarts);
+    auto snap = status.snapshot();
+    // This host's processes that are not running: their components' last status would
+    // still read ACTIVE until it goes stale.
+    for (const auto& c : children_) {
+      if (c.running) continue;
+      for (const auto& comp : c.spec->components) {
+        auto it = snap.find(comp.name);
+        if (it == snap.end() || it->second.pid != c.pid) continue;
+        it->second.state = c.restart_at_ns != 0 ? "RESTART" : "DOWN";
+        it->second.received_mono_ns = monotonic_now_ns();
+      }
+    }
+    std::string table = format_status_table(snap, 3.0, restarts);
+    // What the operator must notice: processes down, hosts lost, components reporting a loss.
+    const int64_t now = monotonic_now_ns();
+    for (const auto& c : children_) {
+      if (c.running) continue;
+      if (c.restart_at_ns != 0) {
+        table += fmt::format("! process {}: restarting in {:.1f} s ({}/{})\n", c.spec->name,
+                             std::max(0.0, ns_to_s(c.restart_at_ns - now)), c.restarts + 1, c.spec->max_restarts);
+      } else if (c.gave_up) {
+        table += fmt::format("! process {}: FAILED (not restarted)\n", c.spec->name);
+      }
+    }
+    for (const auto& [host, lost] : peer_lost_) {
+      if (lost) table += fmt::format("! host {}: LOST\n", host);
+    }
+    for (const auto& [name, h] : snap) {
+      if (h.detail.find("LOST") != std::string::npos && h.alive) table += fmt::format("! {}: {}\n", name, h.detail);
+    }
     if (o_.on_status) o_.on_status(table);
     if (o_.status_interval_s > 0) std::fprintf(stdout, "%s", table.c_str());
     std::fflush(stdout);
@@ -362,8 +667,13 @@ class Launcher {
 
   const LaunchOptions& o_;
   runtime::DeploymentSpec spec_;
+  std::string host_;  // this launcher's host ("" for single-host files)
   runtime::StopToken stop_;
   std::vector<Child> children_;
+  std::vector<Child*> start_order_;
+  std::unique_ptr<preflight::PeerLink> link_;
+  std::map<std::string, bool> peer_lost_;
+  int64_t next_peer_check_ = 0;
   std::string exe_;
 };
 
@@ -376,6 +686,9 @@ int launch(const LaunchOptions& options) {
   } catch (const ConfigError& e) {
     spdlog::error("{}", e.what());
     return 2;
+  } catch (const std::exception& e) {
+    spdlog::critical("{}", e.what());
+    return 1;
   }
 }
 
@@ -387,6 +700,12 @@ int run_process(const std::string& file, const std::string& process, const std::
     runtime::DeploymentSpec spec = runtime::load_deployment(file, vars);
     runtime::HostOptions ho;
     ho.duration_s = duration_s;
+    if (!spec.hosts.empty() && spec.executor == runtime::ExecutorKind::realtime) {
+      // The same generated configuration as the launcher and every process of this host.
+      const runtime::ProcessSpec* p = spec.find_process(process);
+      if (!p) throw ConfigError(file + ": no process named '" + process + "'");
+      ho.domain = runtime::host_domain_config(spec, p->host);
+    }
     runtime::ProcessHost host(std::move(spec), process, ho);
     host.configure();
     spdlog::info("{} component(s) configured; running", host.runners().size());

@@ -46,9 +46,29 @@ StatusCollector::StatusCollector(dds::Participant& p) : reader_(p, dds::topics::
 
 int StatusCollector::poll() {
   std::lock_guard lock(mutex_);
-  return reader_.take_each([this](const sa_msg_ComponentStatus& s, const dds_sample_info_t&) {
-    latest_[s.component] = to_health(s);
-  });
+  int valid = 0;
+  // Raw take: the invalid samples (instance no longer alive) matter here too.
+  for (;;) {
+    constexpr int kBatch = 64;
+    void* ptrs[kBatch] = {};
+    dds_sample_info_t infos[kBatch];
+    const dds_return_t n = dds_take(reader_.handle(), ptrs, infos, kBatch, kBatch);
+    if (n <= 0) break;
+    for (int i = 0; i < n; ++i) {
+      const auto& s = *static_cast<const sa_msg_ComponentStatus*>(ptrs[i]);
+      if (infos[i].valid_data) {
+        latest_[s.component] = to_health(s);
+        ++valid;
+      } else if (infos[i].instance_state != DDS_IST_ALIVE) {
+        // Key fields are set in invalid samples.
+        auto it = latest_.find(s.component);
+        if (it != latest_.end()) it->second.alive = false;
+      }
+    }
+    dds_return_loan(reader_.handle(), ptrs, n);
+    if (n < kBatch) break;
+  }
+  return valid;
 }
 
 std::map<std::string, ComponentHealth> StatusCollector::snapshot() const {
@@ -59,9 +79,10 @@ std::map<std::string, ComponentHealth> StatusCollector::snapshot() const {
 std::string format_status_table(const std::map<std::string, ComponentHealth>& health, double stale_s,
                                 const std::map<std::string, int>& restarts) {
   std::string out;
-  char line[256];
-  std::snprintf(line, sizeof(line), "%-20s %-12s %-10s %-9s %9s %9s %8s %6s %6s%s\n", "COMPONENT", "PROCESS", "HOST",
-                "STATE", "RATE Hz", "JIT p99us", "STEP p99", "OVR", "DLMISS", restarts.empty() ? "" : " RESTARTS");
+  char line[320];
+  std::snprintf(line, sizeof(line), "%-20s %-16s %-10s %-9s %9s %9s %8s %6s %6s%s  %s\n", "COMPONENT", "PROCESS", "HOST",
+                "STATE", "RATE Hz", "JIT p99us", "STEP p99", "OVR", "DLMISS", restarts.empty() ? "" : " RESTARTS",
+                "DETAIL");
   out += line;
   const int64_t now = monotonic_now_ns();
   for (const auto& [name, h] : health) {
@@ -69,12 +90,15 @@ std::string format_status_table(const std::map<std::string, ComponentHealth>& he
     std::string restart_col;
     if (!restarts.empty()) {
       auto it = restarts.find(h.process);
-      restart_col = " " + std::to_string(it == restarts.end() ? 0 : it->second);
+      char b[16];
+      std::snprintf(b, sizeof(b), " %8s", it == restarts.end() ? "-" : std::to_string(it->second).c_str());
+      restart_col = b;
     }
-    std::snprintf(line, sizeof(line), "%-20.20s %-12.12s %-10.10s %-9.9s %9.1f %9.1f %8.1f %6llu %6llu%s\n",
-                  name.c_str(), h.process.c_str(), h.host.c_str(), stale ? "STALE" : h.state.c_str(),
-                  h.rate_measured_hz, h.jitter_p99_us, h.step_p99_us, static_cast<unsigned long long>(h.overruns),
-                  static_cast<unsigned long long>(h.deadline_misses), restart_col.c_str());
+    const char* state = !h.alive ? "GONE" : stale ? "STALE" : h.state.c_str();
+    std::snprintf(line, sizeof(line), "%-20.20s %-16.16s %-10.10s %-9.9s %9.1f %9.1f %8.1f %6llu %6llu%s  %.40s\n",
+                  name.c_str(), h.process.c_str(), h.host.c_str(), state, h.rate_measured_hz, h.jitter_p99_us,
+                  h.step_p99_us, static_cast<unsigned long long>(h.overruns),
+                  static_cast<unsigned long long>(h.deadline_misses), restart_col.c_str(), h.detail.c_str());
     out += line;
   }
   return out;

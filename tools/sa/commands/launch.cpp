@@ -14,6 +14,9 @@ struct LaunchArgs {
   std::string host;
   std::string process;
   double status_s = 5.0;
+  bool check = false;
+  bool print_dds = false;
+  double peer_timeout_s = -1;
 };
 
 void setup(CLI::App& app) {
@@ -22,8 +25,19 @@ void setup(CLI::App& app) {
   launch->add_option("file", args->file, "Deployment file")->required()->check(CLI::ExistingFile);
   launch->add_option("--set", args->set, "Override a deployment variable: name=value (repeatable)");
   launch->add_option("--duration", args->duration_s, "Stop after this many seconds (default: until Ctrl-C)");
-  launch->add_option("--host", args->host, "Start the processes of this host (two-host deployments)");
+  launch->add_option("--host", args->host,
+                     "Start the processes of this host (two-host deployments; default: the host whose address "
+                     "is configured on this machine)");
   launch->add_option("--status-interval", args->status_s, "Seconds between status tables (0: none)");
+  launch->add_flag("--check", args->check,
+                   "Run the pre-flight checks only and print each with its verdict (exit 3 on a FAIL)");
+  launch->add_flag("--print-dds-config", args->print_dds,
+                   "Print the DDS (Cyclone XML) configuration generated for this host and exit");
+  launch->add_option("--peer-timeout", args->peer_timeout_s,
+                     "Seconds to wait for the other hosts' launchers (default 5 with --check, 60 before a start)");
+  launch->footer(
+      "Exit codes: 0 clean stop, 1 a process failed, 2 configuration error, 3 pre-flight refused.\n"
+      "Two hosts: run `sa launch FILE --host NAME` on each (docs/two_host.md).");
   launch->callback([args] {
     sa::launcher::LaunchOptions o;
     o.file = args->file;
@@ -31,6 +45,9 @@ void setup(CLI::App& app) {
     if (args->duration_s > 0) o.duration_s = args->duration_s;
     o.host = args->host;
     o.status_interval_s = args->status_s;
+    o.check_only = args->check;
+    o.print_dds_config = args->print_dds;
+    if (args->peer_timeout_s >= 0) o.peer_timeout_s = args->peer_timeout_s;
     sa::tools::set_exit_code(sa::launcher::launch(o));
   });
 

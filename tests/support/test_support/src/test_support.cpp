@@ -1,5 +1,6 @@
 #include "sa/test/support.hpp"
 
+#include <cerrno>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -80,13 +81,18 @@ bool Background::running() {
 
 int Background::stop(int sig, double timeout_s) {
   if (pid_ <= 0) return -1;
-  if (!reaped_) {
+  // The whole process group must be gone, not just the shell at its head: a child that is
+  // still shutting down would otherwise outlive the test (and the network namespace it uses).
+  auto group_alive = [&] { return kill(-pid_, 0) == 0 || errno != ESRCH; };
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  if (!reaped_ || group_alive()) {
     kill(-pid_, sig);
-    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-    while (running() && std::chrono::steady_clock::now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    if (!reaped_) {
+    while ((running() || group_alive()) && std::chrono::steady_clock::now() < end) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    if (!reaped_ || group_alive()) {
       kill(-pid_, SIGKILL);
-      waitpid(pid_, &status_, 0);
+      if (!reaped_) waitpid(pid_, &status_, 0);
       reaped_ = true;
       return -1000;
     }

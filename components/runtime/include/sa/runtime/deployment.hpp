@@ -10,13 +10,19 @@
 //   lockstep: {tick_ms: 1}
 //   realtime: {priority: 0, cpus: []}
 //   qos_overrides: {"sa/some/topic": record}
-//   hosts: [{name: leader, address: 198.18.0.1, interface: veth0}]
+//   multicast: false              # DDS discovery by multicast (default off: unicast peers)
+//   hosts:                        # two-host deployments (SPEC §8); omit for one host
+//     - {name: leader, address: 198.18.0.1}            # IPv4 address on the deployment network
+//     - {name: follower, address: 198.18.0.2, interface: eth1}   # interface: select by name
 //   processes:
 //     - name: follower
 //       host: follower            # with hosts:, required
 //       restart: on-failure       # never | on-failure | always
-//       max_restarts: 5
-//       depends_on: [leader]
+//       max_restarts: 5           # restarts before the launcher gives up on the process
+//       restart_backoff_s: 0.5    # first restart delay; doubles with every restart (max 64x)
+//       heartbeat_timeout_s: 3    # no sa/status from its components for this long: kill and
+//                                 # restart per policy (0: off)
+//       depends_on: [leader]      # started after these report ACTIVE (same host)
 //       components:
 //         - type: follower_sim    # registered component type
 //           name: follower_sim    # default: the type
@@ -31,6 +37,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "sa/dds/participant.hpp"
 #include "sa/dds/qos.hpp"
 #include "sa/runtime/component.hpp"
 
@@ -53,15 +60,16 @@ struct ProcessSpec {
   std::vector<ComponentSpec> components;
   RestartPolicy restart = RestartPolicy::never;
   int max_restarts = 5;
-  double restart_backoff_s = 0.5;
+  double restart_backoff_s = 0.5;    // s, doubles per restart
+  double heartbeat_timeout_s = 3.0;  // s without a status heartbeat before a kill; 0: off
   std::vector<std::string> depends_on;
   std::string where;
 };
 
 struct HostSpec {
   std::string name;
-  std::string address;    // IPv4 address of this host on the deployment network
-  std::string interface;  // network interface name (alternative to address)
+  std::string address;    // IPv4 address of this host on the deployment network (dotted quad)
+  std::string interface;  // network interface name; selects the interface instead of `address`
   std::string where;
 };
 
@@ -83,6 +91,8 @@ struct DeploymentSpec {
 
   const ProcessSpec* find_process(std::string_view name) const;
   const HostSpec* find_host(std::string_view name) const;
+  // Processes that run on `host` (every process when the file has no hosts:).
+  std::vector<const ProcessSpec*> processes_on(std::string_view host) const;
 };
 
 // Loads and validates a deployment file. `overrides` replace entries of `vars:`
@@ -90,6 +100,27 @@ struct DeploymentSpec {
 DeploymentSpec load_deployment(const std::string& path, const std::map<std::string, std::string>& overrides = {});
 DeploymentSpec parse_deployment(const std::string& text, const std::string& file,
                                 const std::map<std::string, std::string>& overrides = {});
+
+// The generated Cyclone DDS configuration of one host of a two-host deployment
+// (never edited by hand): the host's interface (by name if `interface:` is set, else
+// by `address:`), multicast on or off (`multicast:`), every host's address as a unicast
+// peer, participant index auto. The text is a complete <CycloneDDS> document that also
+// works as a CYCLONEDDS_URI file. Throws ConfigError for an unknown host or a file
+// without hosts:.
+std::string host_dds_xml(const DeploymentSpec& d, std::string_view host);
+// The domain configuration a process of `host` uses: host_dds_xml() for files with
+// hosts:, else the single-host default (dds::default_domain_config).
+dds::DomainConfig host_domain_config(const DeploymentSpec& d, std::string_view host);
+// Highest participant index a host may use (every process, the launcher and a few tools).
+int max_participant_index(const DeploymentSpec& d);
+// UDP ports a participant with index i uses in domain d (Cyclone defaults): unicast
+// discovery 7410 + 250 d + 2 i, unicast data 7411 + 250 d + 2 i; multicast discovery
+// 7400 + 250 d and data 7401 + 250 d.
+struct DdsPorts {
+  int multicast_discovery, multicast_data;
+  int unicast_first, unicast_last;  // both kinds, indices 0..max_participant_index
+};
+DdsPorts dds_ports(const DeploymentSpec& d);
 
 // "key=value" strings (CLI --set) into a map; throws ConfigError on a malformed item.
 std::map<std::string, std::string> parse_overrides(const std::vector<std::string>& items);

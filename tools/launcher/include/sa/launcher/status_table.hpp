@@ -17,6 +17,9 @@ struct ComponentHealth {
   std::vector<std::pair<std::string, int64_t>> counters;
   std::vector<std::string> writes, reads;
   int64_t received_mono_ns = 0;  // local receive time (monotonic)
+  // False once DDS reports the component's status writer gone (its process exited,
+  // or its lease expired: liveliness lost), until a new sample arrives.
+  bool alive = true;
 };
 
 std::string to_string(sa_msg_LifecycleState s);
@@ -37,8 +40,10 @@ class StatusCollector {
   std::map<std::string, ComponentHealth> latest_;
 };
 
-// A fixed-width text table: component, process, host, state, rate, jitter p99, overruns, deadline misses.
-// Components whose status is older than stale_s are marked STALE.
+// A fixed-width text table: component, process, host, state, rate, jitter p99, step p99,
+// overruns, deadline misses, restarts (with a restarts map; "-" for processes not in it,
+// e.g. another host's), and the component's status detail. Components whose status is
+// older than stale_s are marked STALE, those whose writer is gone GONE.
 std::string format_status_table(const std::map<std::string, ComponentHealth>& health, double stale_s = 3.0,
                                 const std::map<std::string, int>& restarts = {});
 

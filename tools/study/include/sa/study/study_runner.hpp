@@ -4,6 +4,7 @@
 // DIR/trials.csv at once, so that re-running with the same DIR resumes.
 #include <string>
 
+#include "sa/study/metrics.hpp"
 #include "sa/study/protocol.hpp"
 
 namespace sa::study {

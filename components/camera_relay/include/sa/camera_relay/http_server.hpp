@@ -1,0 +1,82 @@
+#pragma once
+// A tiny HTTP/1.1 server for the camera viewer: one thread accepts, one thread per client
+// (bounded), GET only, no keep-alive. Binds 127.0.0.1 unless told otherwise, so the live
+// images are not served to the network by accident.
+//
+// A handler answers one request on its Connection; for a stream (multipart MJPEG) it keeps
+// writing until the client goes away or the server stops (Connection::open() false).
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <list>
+#include <mutex>
+#include <string>
+#include <string_view>
+#include <thread>
+
+namespace sa::camera_relay {
+
+struct HttpRequest {
+  std::string method;  // "GET"
+  std::string path;    // "/stream/left" (without the query)
+  std::string query;   // after '?', undecoded
+};
+
+class HttpConnection {
+ public:
+  HttpConnection(int fd, const std::atomic<bool>& stopping) : fd_(fd), stopping_(stopping) {}
+  // Sends all bytes; false once the peer has gone away, a send timed out, or the server stops.
+  bool send(const void* data, size_t size) noexcept;
+  bool send(std::string_view s) noexcept { return send(s.data(), s.size()); }
+  // A complete response with Content-Length and Connection: close.
+  bool respond(int status, std::string_view content_type, std::string_view body) noexcept;
+  bool open() const noexcept { return ok_ && !stopping_.load(std::memory_order_relaxed); }
+  // True once the client has closed its side (checked without blocking), so that a stream
+  // handler frees its slot at once instead of at its next failing send.
+  bool peer_closed() noexcept;
+
+ private:
+  int fd_;
+  const std::atomic<bool>& stopping_;
+  bool ok_ = true;
+};
+
+class HttpServer {
+ public:
+  using Handler = std::function<void(const HttpRequest&, HttpConnection&)>;
+
+  // Binds and listens (port 0: an ephemeral port, see port()). Throws RuntimeError with the
+  // address and the reason (e.g. "port 8080 is in use").
+  HttpServer(const std::string& bind_address, uint16_t port, Handler handler, int max_clients = 16);
+  ~HttpServer();
+  HttpServer(const HttpServer&) = delete;
+  HttpServer& operator=(const HttpServer&) = delete;
+
+  uint16_t port() const { return port_; }
+  const std::string& address() const { return address_; }
+  // Closes the listening socket and every client connection, joins all threads.
+  void stop() noexcept;
+  bool stopping() const { return stopping_.load(); }
+
+ private:
+  struct Client {
+    int fd = -1;
+    std::thread thread;
+    std::atomic<bool> done{false};
+  };
+  void accept_loop() noexcept;
+  void serve(Client& c) noexcept;
+  void reap(bool all) noexcept;
+
+  std::string address_;
+  uint16_t port_ = 0;
+  Handler handler_;
+  int max_clients_;
+  int listen_fd_ = -1;
+  std::atomic<bool> stopping_{false};
+  std::mutex mutex_;
+  std::list<Client> clients_;
+  std::thread acceptor_;
+};
+
+}  // namespace sa::camera_relay

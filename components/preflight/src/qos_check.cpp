@@ -1,0 +1,103 @@
+// QoS compatibility of every reader/writer pair of a deployment, before any data flows.
+#include <spdlog/spdlog.h>
+
+#include <map>
+#include <memory>
+#include <set>
+
+#include "sa/dds/topic_registry.hpp"
+#include "sa/preflight/preflight.hpp"
+#include "sa/runtime/registry.hpp"
+#include "sa/runtime/runner.hpp"
+
+namespace sa::preflight {
+namespace {
+
+struct End {
+  std::string who;   // "component (host)"
+  std::string host;
+  dds::QosPtr qos;
+};
+
+// Restores the global log level on scope exit (component configure() logs at info).
+struct QuietLogs {
+  spdlog::level::level_enum saved = spdlog::get_level();
+  QuietLogs() { spdlog::set_level(spdlog::level::err); }
+  ~QuietLogs() { spdlog::set_level(saved); }
+};
+
+}  // namespace
+
+QosCheck check_qos_graph(const runtime::DeploymentSpec& d, const std::string& host) {
+  QosCheck out;
+  // A domain of its own: loopback, no peers, so configuring here reaches nobody.
+  // (The id differs from the deployment's in case this process already joined that one.)
+  dds::DomainConfig dc;
+  dc.domain_id = (d.domain + 1) % 233;
+  dc.isolated = true;
+  dds::Participant participant(dc);
+  runtime::StopToken stop;
+  WallClock clock;
+  std::vector<std::unique_ptr<runtime::ComponentRunner>> runners;
+  std::map<std::string, std::vector<End>> writers, readers;
+  QuietLogs quiet;
+  auto& registry = runtime::ComponentRegistry::instance();
+  for (const auto& p : d.processes) {
+    for (const auto& c : p.components) {
+      const bool here = d.hosts.empty() || host.empty() || p.host == host;
+      const std::string who = c.name + (p.host.empty() ? "" : " (" + p.host + ")");
+      try {
+        runtime::ContextInfo info;
+        info.name = c.name;
+        info.type = c.type;
+        info.process = p.name;
+        info.host = p.host;
+        info.executor = d.executor;
+        info.qos_overrides = d.qos_overrides;
+        for (const auto& [k, v] : c.qos_overrides) info.qos_overrides[k] = v;
+        auto component = registry.make(c.type);
+        info.rate_hz = c.rate_hz > 0 ? c.rate_hz : component->default_rate_hz();
+        Params params(c.params, "component '" + c.name + "' (" + c.type + ")", d.file);
+        auto runner = std::make_unique<runtime::ComponentRunner>(std::move(component), std::move(info),
+                                                                 std::move(params), participant, clock, stop);
+        runner->configure();
+        auto& ctx = runner->context();
+        for (const auto& topic : ctx.writes()) {
+          const dds::TopicInfo* ti = dds::find_topic(topic);
+          if (ti == nullptr) continue;
+          const dds::QosOptions o = ctx.qos_for(topic);
+          writers[topic].push_back(End{who, p.host, dds::make_qos(o.profile.value_or(ti->qos), o)});
+        }
+        for (const auto& r : ctx.reads()) {
+          dds::QosPtr q(dds_create_qos());
+          if (dds_get_qos(r.handle, q.get()) < 0) continue;
+          readers[r.topic].push_back(End{who, p.host, std::move(q)});
+        }
+        ++out.components;
+        runners.push_back(std::move(runner));
+      } catch (const std::exception& e) {
+        (here ? out.not_configured_here : out.not_configured).push_back(c.name + ": " + e.what());
+      }
+    }
+  }
+  for (const auto& [topic, rs] : readers) {
+    auto w = writers.find(topic);
+    if (w == writers.end()) {
+      out.unwritten.push_back(topic);
+      continue;
+    }
+    ++out.topics;
+    for (const auto& wr : w->second) {
+      for (const auto& rd : rs) {
+        ++out.pairs;
+        if (wr.host != rd.host) ++out.cross_host_pairs;
+        const std::string why = dds::qos_incompatibility(wr.qos.get(), rd.qos.get());
+        if (!why.empty()) out.incompatible.push_back({topic, wr.who, rd.who, why});
+      }
+    }
+  }
+  for (auto it = runners.rbegin(); it != runners.rend(); ++it) (*it)->shutdown();
+  return out;
+}
+
+}  // namespace sa::preflight

@@ -1,0 +1,125 @@
+// Two hosts in two network namespaces run deployment/sim_two_host.yaml, one
+// `sa launch --host` each: a bilateral and a shared trial. Samples cross the veth pair
+// both ways, the follower tracks the leader, feedback arrives at the leader host, the
+// trial completes (the trial monitor on the follower host stops both launchers), and the
+// leader<->follower round trip measured by the pre-flight pings is reported.
+#include <algorithm>
+#include <cmath>
+
+#include "two_host_support.hpp"
+
+namespace {
+
+using namespace sa;
+using two_host_test::HostLauncher;
+using two_host_test::Recorder;
+
+constexpr double kTrialS = 6.0;
+
+// Largest joint error |q_f - q_l| between each follower sample and the leader sample
+// sent just before it (the setpoint it tracked), over the samples after `from_ns`.
+std::vector<double> tracking_errors(const Recorder& r, int64_t from_ns) {
+  std::vector<double> out;
+  size_t j = 0;
+  for (const auto& f : r.follower_js) {
+    if (f.sample.header.stamp_ns < from_ns) continue;
+    while (j + 1 < r.leader_js.size() && r.leader_js[j + 1].sample.header.stamp_ns <= f.sample.header.stamp_ns) ++j;
+    if (j >= r.leader_js.size() || r.leader_js[j].sample.header.stamp_ns > f.sample.header.stamp_ns) continue;
+    double e = 0;
+    for (int k = 0; k < 7; ++k) e = std::max(e, std::abs(f.sample.q[k] - r.leader_js[j].sample.q[k]));
+    out.push_back(e);
+  }
+  return out;
+}
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<size_t>(q * static_cast<double>(v.size() - 1))];
+}
+
+void run_trial(const preflight::NetnsPair& pair, const std::string& method, uint32_t domain) {
+  SCOPED_TRACE(method);
+  const std::string dir = test::temp_dir("two-host-" + method);
+  const std::string result = dir + "/trial.json";
+  auto spec = runtime::load_deployment(two_host_test::deployment_path());
+  spec.domain = domain;
+  const std::string args = two_host_test::deployment_path() + " --set method=" + method + " --set time_limit_s=" +
+                           std::to_string(static_cast<int>(kTrialS)) + " --set result_file=" + result +
+                           " --status-interval 2 --peer-timeout 30";
+
+  // The observer sits on the leader host, as the operator's tools would.
+  two_host_test::NetnsEnter enter(pair.name(0));
+  ASSERT_TRUE(enter.ok());
+  dds::Participant participant(runtime::host_domain_config(spec, "leader"));
+  Recorder rec(participant);
+
+  HostLauncher follower(pair.name(1), args + " --host follower", dir + "/follower.log", domain);
+  HostLauncher leader(pair.name(0), args + " --host leader", dir + "/leader.log", domain);
+  const int rl = leader.wait_exit(60);
+  const int rf = follower.wait_exit(20);
+  const std::string ol = leader.output(), of = follower.output();
+  EXPECT_EQ(rl, 0) << ol;
+  EXPECT_EQ(rf, 0) << of;
+  EXPECT_NE(ol.find("shutdown requested (reason=trial_end)"), std::string::npos) << ol;
+  EXPECT_NE(of.find("shutdown requested (reason=trial_end)"), std::string::npos) << of;
+
+  // The trial completed (success or the time limit), judged on the follower host.
+  const std::string json = test::read_file(result);
+  ASSERT_NE(json.find("\"t_entire_s\""), std::string::npos) << json << "\n" << of;
+  testing::Test::RecordProperty(method + "_result", json);
+
+  // Pre-flight across the hosts: same file, and the two namespaces share one clock, so
+  // the true offset is 0 and the estimate must be within its own error bound.
+  EXPECT_NE(ol.find("pre-flight PASS same deployment"), std::string::npos) << ol;
+  const auto clock = two_host_test::parse_clock_line(ol, "follower");
+  ASSERT_TRUE(clock.found) << ol;
+  EXPECT_LE(std::abs(clock.offset_ms), clock.bound_ms + 0.002) << ol;
+  std::printf("[%s] leader<->follower DDS round trip (pre-flight pings): min %.0f us, median %.0f us; clock offset "
+              "%+.3f ms (+-%.3f)\n",
+              method.c_str(), clock.rtt_min_us, clock.rtt_median_us, clock.offset_ms, clock.bound_ms);
+  std::fflush(stdout);  // before the next fork (Background) copies the buffer
+  testing::Test::RecordProperty(method + "_rtt_median_us", std::to_string(clock.rtt_median_us));
+
+  std::lock_guard lock(rec.mutex);
+  // Samples cross both ways: the follower's joint state and feedback reach the leader
+  // host at (most of) 1 kHz ...
+  ASSERT_FALSE(rec.follower_js.empty());
+  const double span_s = 1e-9 * static_cast<double>(rec.follower_js.back().sample.header.stamp_ns -
+                                                    rec.follower_js.front().sample.header.stamp_ns);
+  EXPECT_GT(span_s, 0.8 * kTrialS);
+  EXPECT_GT(static_cast<double>(rec.follower_js.size()), 0.5 * 1000 * span_s);
+  EXPECT_GT(static_cast<double>(rec.feedback.size()), 0.5 * 1000 * span_s);
+  double max_fb = 0;
+  for (const auto& f : rec.feedback) {
+    for (double t : f.sample.tau) max_fb = std::max(max_fb, std::abs(t));
+  }
+  EXPECT_GT(max_fb, 0.01) << "feedback torque carries the follower's interaction";
+  // ... and the leader's reaches the follower host: follower_control tracked it.
+  EXPECT_TRUE(rec.details_seen["follower_control"].count("tracking")) << "follower_control never tracked the leader";
+  EXPECT_TRUE(rec.details_seen["leader_control"].count("feedback ok"));
+  // The follower tracks: joint impedance K >= 50 Nm/rad against interaction torques of a
+  // few Nm gives errors of a few 0.01 rad at most once it has caught up with the leader
+  // (the first second: catch-up from the start pose at 0.5 rad/s).
+  const auto errs = tracking_errors(rec, rec.follower_js.front().sample.header.stamp_ns + kNsPerSec);
+  ASSERT_GT(errs.size(), 1000u);
+  const double p50 = quantile(errs, 0.5), p95 = quantile(errs, 0.95);
+  std::printf("[%s] tracking |q_f - q_l|max over joints: p50 %.4f rad, p95 %.4f rad (%zu samples), max feedback %.2f "
+              "Nm\n",
+              method.c_str(), p50, p95, errs.size(), max_fb);
+  std::fflush(stdout);  // before the next fork (Background) copies the buffer
+  EXPECT_LT(p50, 0.02);
+  EXPECT_LT(p95, 0.05);
+  const auto fc = rec.status.find("follower_control");
+  ASSERT_NE(fc, rec.status.end());
+  EXPECT_EQ(fc->second.host, "follower");
+}
+
+TEST(TwoHostTrial, BilateralAndSharedTrialsAcrossTwoNamespaces) {
+  SA_REQUIRE_NETNS();
+  preflight::NetnsPair pair("sah");
+  run_trial(pair, "bilateral", test::unique_domain());
+  run_trial(pair, "shared", test::unique_domain());
+}
+
+}  // namespace

@@ -1,0 +1,6 @@
+sa_add_test(NAME logger_cdr_header_test SOURCES cdr_header_test.cpp DEPS sa::logger sa::logger_node LABELS unit TIMEOUT 60)
+sa_add_test(NAME logger_topic_filter_test SOURCES topic_filter_test.cpp DEPS sa::logger LABELS unit TIMEOUT 30)
+sa_add_test(NAME logger_loss_tracker_test SOURCES loss_tracker_test.cpp DEPS sa::logger LABELS unit TIMEOUT 30)
+sa_add_test(NAME logger_episode_core_test SOURCES episode_test.cpp DEPS sa::logger LABELS unit TIMEOUT 30)
+sa_add_test(NAME logger_recording_writer_test SOURCES recording_writer_test.cpp DEPS sa::logger LABELS unit TIMEOUT 120)
+sa_add_test(NAME logger_sample_codec_test SOURCES sample_codec_test.cpp DEPS sa::logger_node LABELS dds TIMEOUT 60)

@@ -1,0 +1,183 @@
+// sa recording info FILE [--json] | recover FILE [--out OUT] | play FILE [--rate R] [--topics ...]
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+
+#include "sa/dds/participant.hpp"
+#include "sa/logger/player.hpp"
+#include "sa/logger/recording_info.hpp"
+#include "sa/logger/recording_recover.hpp"
+#include "sa/logger/recording_writer.hpp"
+#include "sa/logger/topic_filter.hpp"
+#include "sa/runtime/deployment.hpp"
+#include "sa/tools/command.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+
+struct InfoArgs {
+  std::string file;
+  bool json = false;
+};
+
+struct RecoverArgs {
+  std::string file, out;
+  bool no_backup = false;
+  bool no_staging = false;
+  bool json = false;
+};
+
+struct PlayArgs {
+  std::string file;
+  double rate = 1.0;
+  std::string topics, exclude = "sa/command";
+  double start_s = 0, duration_s = 0;
+  bool loop = false;
+  uint32_t domain = 0;
+  double wait_s = 1.0;
+  bool quiet = false;
+};
+
+int run_info(const InfoArgs& a) {
+  const auto s = sa::logger::summarize_recording(a.file);
+  if (a.json) {
+    std::printf("%s", sa::logger::format_json(s).c_str());
+  } else {
+    std::printf("%s", sa::logger::format_table(s).c_str());
+  }
+  return s.has_summary ? 0 : 1;
+}
+
+int run_recover(const RecoverArgs& a) {
+  const fs::path in = a.file;
+  const fs::path out = a.out.empty() ? in : fs::path(a.out);
+  const bool in_place = fs::weakly_canonical(out) == fs::weakly_canonical(in);
+  const fs::path staging = sa::logger::staging_path(in);
+  const bool had_staging = fs::exists(staging) && !a.no_staging;
+  if (in_place && !a.no_backup) {
+    const fs::path backup = in.string() + ".bak";
+    fs::copy_file(in, backup, fs::copy_options::overwrite_existing);
+    std::fprintf(stderr, "original kept as %s\n", backup.c_str());
+  }
+  sa::logger::RecordingRecoverOptions o;
+  o.merge_staging = !a.no_staging;
+  const auto rep = sa::logger::recover_recording(in, out, o);
+  if (had_staging) {
+    // The episode is in the recovered file now; keep the staging file only as a backup.
+    std::error_code ec;
+    if (a.no_backup) {
+      fs::remove(staging, ec);
+    } else {
+      fs::rename(staging, staging.string() + ".bak", ec);
+    }
+  }
+  if (a.json) {
+    std::printf("{\"file\": %s, \"out\": %s, \"messages\": %llu, \"chunks\": %llu, \"bad_chunks\": %llu, "
+                "\"truncated_bytes\": %llu, \"staged_messages\": %llu, \"dropped_partial\": %llu, \"episodes\": %llu, "
+                "\"stop_reason\": %s}\n",
+                sa::logger::json_quote(in.string()).c_str(), sa::logger::json_quote(out.string()).c_str(),
+                static_cast<unsigned long long>(rep.messages), static_cast<unsigned long long>(rep.main.chunks),
+                static_cast<unsigned long long>(rep.main.bad_chunks),
+                static_cast<unsigned long long>(rep.main.truncated_bytes),
+                static_cast<unsigned long long>(rep.staged_messages),
+                static_cast<unsigned long long>(rep.dropped_partial), static_cast<unsigned long long>(rep.episodes),
+                sa::logger::json_quote(rep.main.stop_reason).c_str());
+  } else {
+    std::printf("recovered %llu messages into %s (%llu complete chunks kept, %llu damaged dropped, %llu bytes cut; %s)\n",
+                static_cast<unsigned long long>(rep.messages), out.c_str(),
+                static_cast<unsigned long long>(rep.main.chunks), static_cast<unsigned long long>(rep.main.bad_chunks),
+                static_cast<unsigned long long>(rep.main.truncated_bytes), rep.main.stop_reason.c_str());
+    if (rep.staging) {
+      std::printf("merged the interrupted episode from %s: %llu messages (health: bad, logger_crash)\n",
+                  staging.c_str(), static_cast<unsigned long long>(rep.staged_messages));
+    }
+    std::printf("%llu episodes in the recovered file\n", static_cast<unsigned long long>(rep.episodes));
+  }
+  return 0;
+}
+
+int run_play(const PlayArgs& a) {
+  sa::logger::PlayOptions o;
+  o.rate = a.rate;
+  o.topics = sa::logger::split_list(a.topics);
+  o.exclude = sa::logger::split_list(a.exclude);
+  // An explicitly requested topic wins over the default exclusion of sa/command.
+  for (const auto& t : o.topics) {
+    std::erase_if(o.exclude, [&](const std::string& e) { return e == t; });
+  }
+  o.start_s = a.start_s;
+  o.duration_s = a.duration_s;
+  o.loop = a.loop;
+  o.discovery_wait_s = a.wait_s;
+  o.stop = &g_stop;
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  const bool tty = isatty(STDERR_FILENO) && !a.quiet;
+  if (!a.quiet) {
+    o.on_progress = [tty](const sa::logger::PlayProgress& p) {
+      std::fprintf(stderr, "%s%7.2f / %.2f s  %llu messages%s", tty ? "\r\033[K" : "", p.t_s, p.total_s,
+                   static_cast<unsigned long long>(p.messages), tty ? "" : "\n");
+    };
+  }
+  const uint32_t domain = a.domain != 0 ? a.domain : sa::runtime::default_domain();
+  sa::dds::Participant participant(sa::dds::default_domain_config(domain));
+  const auto rep = sa::logger::play_recording(a.file, participant, o);
+  if (tty) std::fprintf(stderr, "\n");
+  if (!a.quiet) {
+    std::printf("played %llu messages on %zu topics in %.2f s (domain %u, rate %.2fx, worst lateness %.2f ms, timeline slipped %.1f ms)\n",
+                static_cast<unsigned long long>(rep.messages), rep.topics.size(), rep.wall_s, domain, a.rate,
+                rep.max_late_ms, rep.slipped_ms);
+    if (!rep.skipped_topics.empty()) {
+      std::string s;
+      for (const auto& t : rep.skipped_topics) s += (s.empty() ? "" : ", ") + t;
+      std::printf("not played: %s\n", s.c_str());
+    }
+    if (rep.rejected) std::printf("%llu samples rejected by their type\n", static_cast<unsigned long long>(rep.rejected));
+  }
+  return rep.rejected ? 1 : 0;
+}
+
+void setup(CLI::App& app) {
+  auto* rec = app.add_subcommand("recording", "Inspect, repair and replay recordings (MCAP)");
+  rec->require_subcommand(1);
+
+  auto i = std::make_shared<InfoArgs>();
+  auto* info = rec->add_subcommand("info", "Topics, counts, duration and episodes of a recording");
+  info->add_option("file", i->file, "Recording (.mcap)")->required()->check(CLI::ExistingFile);
+  info->add_flag("--json", i->json, "Machine-readable output");
+  info->callback([i] { sa::tools::set_exit_code(run_info(*i)); });
+
+  auto r = std::make_shared<RecoverArgs>();
+  auto* recover = rec->add_subcommand("recover", "Rewrite a truncated recording (killed logger) into a valid one");
+  recover->add_option("file", r->file, "Damaged recording")->required()->check(CLI::ExistingFile);
+  recover->add_option("--out", r->out, "Write here instead of replacing FILE");
+  recover->add_flag("--no-backup", r->no_backup, "Do not keep FILE.bak when replacing FILE");
+  recover->add_flag("--no-staging", r->no_staging, "Ignore an interrupted episode's staging file");
+  recover->add_flag("--json", r->json, "Machine-readable output");
+  recover->callback([r] { sa::tools::set_exit_code(run_recover(*r)); });
+
+  auto p = std::make_shared<PlayArgs>();
+  auto* play = rec->add_subcommand("play", "Republish a recording onto DDS with its original timing");
+  play->add_option("file", p->file, "Recording (.mcap)")->required()->check(CLI::ExistingFile);
+  play->add_option("--rate", p->rate, "Playback speed factor")->check(CLI::PositiveNumber)->capture_default_str();
+  play->add_option("--topics", p->topics, "Comma-separated topics or globs (default: all project topics)");
+  play->add_option("--exclude", p->exclude, "Comma-separated globs not to play")->capture_default_str();
+  play->add_option("--start", p->start_s, "Skip this many seconds of the recording");
+  play->add_option("--duration", p->duration_s, "Play at most this many seconds");
+  play->add_flag("--loop", p->loop, "Start over at the end");
+  play->add_option("--domain", p->domain, "DDS domain (default $SA_DOMAIN or 42)");
+  play->add_option("--wait", p->wait_s, "Seconds for subscribers to discover the writers first")->capture_default_str();
+  play->add_flag("--quiet", p->quiet, "No progress line");
+  play->callback([p] { sa::tools::set_exit_code(run_play(*p)); });
+}
+
+}  // namespace
+
+SA_COMMAND(recording, 61, setup);
