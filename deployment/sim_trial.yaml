@@ -17,6 +17,10 @@ vars:
   time_limit_s: "60"
   trace_file: ""
   force_limit_n: "80"
+  recording: "false"       # true: add the stereo camera relay and the logger (sa trial/demo --record)
+  record: ""               # the .mcap file the logger writes; episodes.h5 comes from `sa export`
+  camera_width: "640"
+  camera_height: "480"
 processes:
   - name: follower_sim
     restart: on-failure
@@ -60,3 +64,21 @@ processes:
         params: {time_limit_s: "${time_limit_s}", result_file: "${result_file}", live: "${live}", trace_file: "${trace_file}",
                  task: "${task}", method: "${method}", operator: "${operator}", participant: "${participant}",
                  seed: "${seed}"}
+  # Recording: two simulated cameras viewing the hole from two sides (the stereo pair of
+  # the original set-up) at 30 fps, and the logger with every project topic.
+  - name: camera_relay
+    enabled: ${recording}
+    depends_on: [follower_sim]
+    components:
+      - type: camera_relay
+        rate_hz: 30
+        params:
+          task: "${task}"
+          cameras:
+            - {name: left, source: sim, width: "${camera_width}", height: "${camera_height}", azimuth_deg: 75}
+            - {name: right, source: sim, width: "${camera_width}", height: "${camera_height}", azimuth_deg: 15}
+  - name: logger
+    enabled: ${recording}
+    components:
+      - type: logger
+        params: {out: "${record}", cameras: [left, right]}

@@ -281,11 +281,23 @@ DeploymentSpec parse_deployment(const std::string& raw_text, const std::string& 
   if (!procs || !procs.IsSequence() || procs.size() == 0) {
     throw ConfigError(file + ": 'processes:' must be a non-empty list");
   }
-  std::set<std::string> component_names;
+  std::set<std::string> component_names, disabled;
   for (const auto& p : procs) {
     if (!p.IsMap()) fail(p, file, "a process must be a map (name:, components:)");
     check_keys(p, file, "a process", {"name", "host", "components", "restart", "max_restarts", "restart_backoff_s",
-                                      "heartbeat_timeout_s", "depends_on"});
+                                      "heartbeat_timeout_s", "depends_on", "enabled"});
+    // enabled: false (usually through a variable) leaves the process out of the graph, e.g.
+    // the camera relay and logger of a trial that is not recorded.
+    if (p["enabled"]) {
+      bool on = true;
+      if (!p["enabled"].IsScalar() || !YAML::convert<bool>::decode(p["enabled"], on)) {
+        fail(p["enabled"], file, "enabled must be true or false");
+      }
+      if (!on) {
+        if (p["name"]) disabled.insert(scalar(p["name"], file, "process name"));
+        continue;
+      }
+    }
     ProcessSpec ps;
     ps.where = loc(p, file);
     if (!p["name"]) fail(p, file, "a process needs a name");
@@ -343,6 +355,10 @@ DeploymentSpec parse_deployment(const std::string& raw_text, const std::string& 
       ps.components.push_back(std::move(cs));
     }
     d.processes.push_back(std::move(ps));
+  }
+  if (d.processes.empty()) throw ConfigError(file + ": every process is disabled (enabled: false)");
+  for (auto& p : d.processes) {
+    std::erase_if(p.depends_on, [&](const std::string& dep) { return disabled.count(dep) > 0; });
   }
   for (const auto& p : d.processes) {
     for (const auto& dep : p.depends_on) {

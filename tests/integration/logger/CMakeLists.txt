@@ -20,3 +20,5 @@ sa_add_test(NAME logger_cli_test SOURCES logger_cli_test.cpp DEPS ${LOGGER_TEST_
   LABELS integration TIMEOUT 300)
 sa_add_test(NAME logger_trial_load_test SOURCES logger_trial_load_test.cpp DEPS ${LOGGER_TEST_DEPS}
   LABELS integration slow TIMEOUT 600)
+sa_add_test(NAME logger_recorded_trial_test SOURCES logger_recorded_trial_test.cpp DEPS ${LOGGER_TEST_DEPS}
+  LABELS integration TIMEOUT 300)

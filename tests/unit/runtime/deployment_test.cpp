@@ -80,3 +80,31 @@ processes:
 }
 
 }  // namespace
+
+TEST(Deployment, DisabledProcessesLeaveTheGraphAndTheirDependents) {
+  const char* text = R"(name: t
+vars:
+  recording: "false"
+processes:
+  - name: viewer
+    depends_on: [logger, sim]
+    components: [{type: a}]
+  - name: logger
+    enabled: ${recording}
+    depends_on: [sim]
+    components: [{type: b}]
+  - name: sim
+    components: [{type: c}]
+)";
+  auto off = parse_deployment(text, "deployment/t.yaml", {});
+  ASSERT_EQ(off.processes.size(), 2u);
+  EXPECT_EQ(off.processes[0].name, "viewer");
+  EXPECT_EQ(off.processes[1].name, "sim");
+  EXPECT_EQ(off.processes[0].depends_on, std::vector<std::string>{"sim"}) << "a disabled dependency is dropped";
+  auto on = parse_deployment(text, "deployment/t.yaml", {{"recording", "true"}});
+  ASSERT_EQ(on.processes.size(), 3u);
+  EXPECT_EQ(on.processes[0].depends_on, (std::vector<std::string>{"logger", "sim"}));
+  EXPECT_NE(error_of(text, {{"recording", "maybe"}}).find("deployment/t.yaml:10: enabled must be true or false"),
+            std::string::npos)
+      << error_of(text, {{"recording", "maybe"}});
+}

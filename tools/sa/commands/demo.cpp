@@ -1,12 +1,14 @@
 // sa demo: the main job. One shared-autonomy trial on task C with an expert simulated
 // operator, the real deployment path: every component its own process over DDS, in
-// real time. Output in runs/<timestamp>/.
+// real time, recorded like a data-collection session (two cameras, every topic) and
+// exported to a training file. Output in runs/<timestamp>/.
 #include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "sa/common/paths.hpp"
+#include "sa/exporter/export_hdf5.hpp"
 #include "sa/launcher/launcher.hpp"
 #include "sa/study/trial_runner.hpp"
 #include "sa/tools/command.hpp"
@@ -18,6 +20,7 @@ struct Args {
   uint64_t seed = 1;
   double time_limit = 60.0;
   std::string out;
+  bool no_record = false;
 };
 
 std::string timestamp() {
@@ -38,6 +41,7 @@ void setup(CLI::App& app) {
   c->add_option("--seed", a->seed, "Trial seed (default 1)");
   c->add_option("--time-limit", a->time_limit, "Seconds before the operator gives up (default 60)");
   c->add_option("--out", a->out, "Output directory (default runs/<timestamp>)");
+  c->add_flag("--no-record", a->no_record, "No cameras, no recording.mcap / episodes.h5");
   c->callback([a] {
     const std::string dir = a->out.empty() ? sa::project_path("runs/" + timestamp()) : a->out;
     std::filesystem::create_directories(dir);
@@ -50,12 +54,17 @@ void setup(CLI::App& app) {
               {"task", a->task},             {"operator", a->level},
               {"seed", std::to_string(a->seed)}, {"live", "true"},
               {"time_limit_s", std::to_string(a->time_limit)}, {"result_file", dir + "/trial.json"}};
+    const std::string mcap = dir + "/recording.mcap", h5 = dir + "/episodes.h5";
+    if (!a->no_record) {
+      o.vars["recording"] = "true";
+      o.vars["record"] = mcap;
+    }
     o.duration_s = a->time_limit + 20.0;
     o.log_dir = dir;
     o.quiet_children = true;
     o.passthrough_marker = "[trial]";
     o.status_interval_s = 0.0;
-    const int rc = sa::launcher::launch(o);
+    int rc = sa::launcher::launch(o);
     std::ifstream in(dir + "/trial.json");
     std::stringstream ss;
     ss << in.rdbuf();
@@ -69,7 +78,25 @@ void setup(CLI::App& app) {
                 r.success ? "SUCCESS" : ("FAILED (" + r.failure_reason + ")").c_str(), r.t_move_s,
                 r.t_insert_s < 0 ? "-" : (std::to_string(r.t_insert_s).substr(0, 5) + " s").c_str(), r.t_entire_s,
                 r.final_depth_mm, r.max_contact_force_n);
-    std::printf("output: %s (trial.json, one log per process)\n", dir.c_str());
+    std::string files = "trial.json, one log per process";
+    if (!a->no_record) {
+      try {
+        const auto rep = sa::exporter::export_hdf5(mcap, h5);
+        for (const auto& e : rep.episodes) {
+          std::printf("episode %u: %.2f s, %llu control ticks, %llu + %llu camera frames -> %s%s\n", e.index,
+                      e.duration_s, static_cast<unsigned long long>(e.control_ticks),
+                      static_cast<unsigned long long>(e.samples.count("images/left") ? e.samples.at("images/left") : 0),
+                      static_cast<unsigned long long>(e.samples.count("images/right") ? e.samples.at("images/right") : 0),
+                      h5.c_str(), e.group.c_str());
+        }
+        for (const auto& w : rep.warnings) std::printf("export: %s\n", w.c_str());
+        files += ", recording.mcap (MCAP: Foxglove, `sa recording info`), episodes.h5";
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "demo: export of %s failed: %s\n", mcap.c_str(), e.what());
+        rc = rc == 0 ? 1 : rc;
+      }
+    }
+    std::printf("output: %s (%s)\n", dir.c_str(), files.c_str());
     sa::tools::set_exit_code(rc == 0 ? 0 : rc);
   });
 }

@@ -37,6 +37,11 @@ void setup(CLI::App& app) {
                   r.t_entire_s, r.final_depth_mm, r.max_contact_force_n);
       std::printf("  %.2f s simulated in %.2f s wall (%.1fx real time)\n", r.sim_time_s, r.wall_time_s,
                   r.wall_time_s > 0 ? r.sim_time_s / r.wall_time_s : 0.0);
+      if (!spec->record_file.empty()) {
+        std::printf("  recorded to %s (two 30 fps cameras and every topic; `sa recording info %s`, "
+                    "`sa export %s --hdf5 episodes.h5`)\n",
+                    spec->record_file.c_str(), spec->record_file.c_str(), spec->record_file.c_str());
+      }
     }
   });
 }

@@ -73,6 +73,10 @@ TrialResult run_trial(const TrialSpec& spec) {
       {"time_limit_s", std::to_string(spec.time_limit_s)},
       {"trace_file", spec.trace_file},
   };
+  if (!spec.record_file.empty()) {
+    vars["recording"] = "true";
+    vars["record"] = spec.record_file;
+  }
   for (const auto& [k, v] : spec.extra_vars) vars[k] = v;
   runtime::DeploymentSpec d = runtime::load_deployment(file, vars);
   runtime::HostOptions ho;
