@@ -87,7 +87,7 @@ void run_trial(const preflight::NetnsPair& pair, const std::string& method, uint
   ASSERT_FALSE(rec.follower_js.empty());
   const double span_s = 1e-9 * static_cast<double>(rec.follower_js.back().sample.header.stamp_ns -
                                                     rec.follower_js.front().sample.header.stamp_ns);
-  EXPECT_GT(span_s, 0.8 * kTrialS);
+  EXPECT_GT(span_s, 0.8 * kTrialS) << json;
   EXPECT_GT(static_cast<double>(rec.follower_js.size()), 0.5 * 1000 * span_s);
   EXPECT_GT(static_cast<double>(rec.feedback.size()), 0.5 * 1000 * span_s);
   double max_fb = 0;
