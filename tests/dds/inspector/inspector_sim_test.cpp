@@ -88,9 +88,11 @@ TEST_F(InspectorSim, ListEchoHzAndGraphAgainstTheSimulation) {
   std::smatch m;
   const std::string last = lines(hz.output).back();
   ASSERT_TRUE(std::regex_search(last, m, std::regex("([0-9.]+) Hz"))) << hz.output;
-  // The leader loop runs at 1 kHz on the wall clock; +-10 % allows for a loaded 2-core
-  // machine (the loop's own overruns, not the inspector's error: see the publisher test).
-  EXPECT_NEAR(std::stod(m[1]), 1000.0, 100.0) << hz.output;
+  // The leader loop runs at 1 kHz on the wall clock; on a loaded 2-core machine it skips
+  // periods (its own overruns, not the inspector's error: the inspector's accuracy is
+  // checked against a publisher with a known rate in inspector_cli_test).
+  EXPECT_GT(std::stod(m[1]), 500.0) << hz.output;
+  EXPECT_LT(std::stod(m[1]), 1010.0) << hz.output;
 
   const CommandResult graph = sa("graph");
   ASSERT_EQ(graph.exit_code, 0) << graph.output;

@@ -87,7 +87,11 @@ void run_trial(const preflight::NetnsPair& pair, const std::string& method, uint
   ASSERT_FALSE(rec.follower_js.empty());
   const double span_s = 1e-9 * static_cast<double>(rec.follower_js.back().sample.header.stamp_ns -
                                                     rec.follower_js.front().sample.header.stamp_ns);
-  EXPECT_GT(span_s, 0.8 * kTrialS) << json;
+  // The trial may end early (a success, or a judged failure on an overloaded machine):
+  // the stream must cover the trial as the follower host judged it, and a few seconds.
+  const double sim_s = std::stod(json.substr(json.find("\"sim_time_s\": ") + 14));
+  EXPECT_GT(sim_s, 2.0) << json;
+  EXPECT_GT(span_s, 0.8 * sim_s) << json;
   EXPECT_GT(static_cast<double>(rec.follower_js.size()), 0.5 * 1000 * span_s);
   EXPECT_GT(static_cast<double>(rec.feedback.size()), 0.5 * 1000 * span_s);
   double max_fb = 0;
