@@ -104,7 +104,7 @@ processes:
   auto on = parse_deployment(text, "deployment/t.yaml", {{"recording", "true"}});
   ASSERT_EQ(on.processes.size(), 3u);
   EXPECT_EQ(on.processes[0].depends_on, (std::vector<std::string>{"logger", "sim"}));
-  EXPECT_NE(error_of(text, {{"recording", "maybe"}}).find("deployment/t.yaml:10: enabled must be true or false"),
+  EXPECT_NE(error_of(text, {{"recording", "maybe"}}).find("deployment/t.yaml:9: enabled must be true or false"),
             std::string::npos)
       << error_of(text, {{"recording", "maybe"}});
 }
