@@ -1,6 +1,7 @@
 // Helpers to run anchor programs (ddsperf, cyclictest) and capture their output.
+#include "sa/bench/anchors.hpp"
+
 #include <cstdio>
-#include <string>
 
 namespace sa::bench {
 

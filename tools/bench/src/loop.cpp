@@ -5,12 +5,12 @@
 #include <regex>
 #include <thread>
 
+#include "sa/bench/anchors.hpp"
 #include "sa/bench/bench.hpp"
 #include "sa/runtime/executor.hpp"
 
 namespace sa::bench {
 
-std::string capture(const std::string& command);
 
 namespace {
 

@@ -16,6 +16,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "sa/bench/anchors.hpp"
 #include "sa/bench/bench.hpp"
 #include "sa/common/stats.hpp"
 #include "sa/common/time.hpp"
@@ -24,7 +25,6 @@
 
 namespace sa::bench {
 
-std::string capture(const std::string& command);
 
 namespace {
 

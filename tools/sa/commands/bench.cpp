@@ -6,6 +6,7 @@
 #include <regex>
 #include <sstream>
 
+#include "sa/bench/anchors.hpp"
 #include "sa/bench/bench.hpp"
 #include "sa/tools/bench_sim.hpp"
 #include "sa/preflight/netns.hpp"
@@ -27,16 +28,6 @@ std::string read_text(const std::string& path) {
   return ss.str();
 }
 
-std::string run_capture(const std::string& command) {
-  std::string out;
-  FILE* p = popen(command.c_str(), "r");
-  if (!p) return out;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) out.append(buf, n);
-  pclose(p);
-  return out;
-}
 
 double json_number(const std::string& json, const std::string& key) {
   std::smatch m;
@@ -63,7 +54,7 @@ int run_rtt_netns(double duration, uint32_t domain, bool json) {
   char cmd[1024];
   std::snprintf(cmd, sizeof(cmd), "%s%s bench rtt --json --duration %.3f --domain %u --pong-netns %s --dds-xml %s",
                 pair.exec_prefix(0).c_str(), self_exe().c_str(), duration, domain, pair.name(1).c_str(), xml.c_str());
-  const std::string out = run_capture(cmd);
+  const std::string out = sa::bench::capture(cmd);
   pair.remove();
   std::system(("rm -rf " + dir).c_str());
   const auto brace = out.rfind('}');
