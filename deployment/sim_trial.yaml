@@ -17,6 +17,7 @@ vars:
   time_limit_s: "60"
   trace_file: ""
   force_limit_n: "80"
+  contact_substeps: "1"    # follower physics substeps per 1 ms tick in contact (sim/physics/README.md)
   recording: "false"       # true: add the stereo camera relay and the logger (sa trial/demo --record)
   record: ""               # the .mcap file the logger writes; episodes.h5 comes from `sa export`
   camera_width: "640"
@@ -26,7 +27,8 @@ processes:
     restart: on-failure
     components:
       - type: follower_sim
-        params: {task: "${task}", start: {offset_mm: [-30, 40, 60]}, sensing: {seed: "${seed}"}}
+        params: {task: "${task}", start: {offset_mm: [-30, 40, 60]}, sensing: {seed: "${seed}"},
+                 stepper: {contact_substeps: "${contact_substeps}"}}
   - name: leader_sim
     restart: on-failure
     components:

@@ -1,5 +1,5 @@
-# The leader side without hardware: the leader arm in ODE under the operator's hand
-# wrench, and a scripted hand.
+# The leader side without hardware: the leader arm (joint-space rigid-body dynamics of the
+# robot model) under the operator's hand wrench, and a scripted hand.
 sa_add_library(NAME leader_sim
   SOURCES src/leader_arm_scene.cpp src/leader_sim_node.cpp src/scripted_hand.cpp src/scripted_hand_node.cpp
   PUBLIC_DEPS sa::runtime sa::sim_physics sa::follower_sim)

@@ -47,6 +47,9 @@ class FollowerSimNode final : public runtime::Component {
     const std::string type = st.get_string("type", "step", {"step", "quick"});
     sc.stepper.type = type == "step" ? sim::Stepper::kStep : sim::Stepper::kQuickStep;
     sc.stepper.substeps = static_cast<int>(st.get_int("substeps", sc.stepper.substeps, 1, 100));
+    sc.stepper.contact_substeps =
+        static_cast<int>(st.get_int("contact_substeps", sc.stepper.contact_substeps, 1, 1000));
+    sc.stepper.max_substeps = static_cast<int>(st.get_int("max_substeps", sc.stepper.max_substeps, 1, 1000));
     sc.stepper.quick_iterations = static_cast<int>(st.get_int("quick_iterations", sc.stepper.quick_iterations, 1, 1000));
     st.finish();
     sc.stepper.control_period = 1.0 / ctx.rate_hz();

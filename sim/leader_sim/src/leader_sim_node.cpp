@@ -19,7 +19,7 @@ class LeaderSimNode final : public runtime::Component {
   void configure(runtime::ComponentContext& ctx, Params& p) override {
     const sim::Task task = sim::load_task(p.get_string("task", "C"));
     const follower_sim::StartPose start = follower_sim::StartPose::from_params(p);
-    const int substeps = static_cast<int>(p.get_int("substeps", 2, 1, 100));
+    const int substeps = static_cast<int>(p.get_int("substeps", 1, 1, 100));
     sim::JointFriction friction;
     if (p.get_bool("joint_friction", false)) {
       friction = sim::panda_friction();
@@ -114,7 +114,7 @@ class LeaderSimNode final : public runtime::Component {
 }  // namespace
 
 void register_components(runtime::ComponentRegistry& r) {
-  r.add({"leader_sim", "ODE leader arm driven by joint torques and the operator's hand wrench",
+  r.add({"leader_sim", "leader arm (rigid-body joint-space dynamics) driven by joint torques and the operator's hand wrench",
          [] { return std::make_unique<LeaderSimNode>(); }});
   r.add({"scripted_hand", "scripted operator hand: Cartesian spring-damper along waypoints in the hole frame",
          [] { return make_scripted_hand(); }});

@@ -7,7 +7,7 @@
 
 namespace sa::sim {
 namespace {
-constexpr double kFrictionSlip = 1e-7;  // m/s per N  // m/s per N  // m/s per N  // m/s per N  // m/s per N  // m/s per N
+constexpr double kFrictionSlip = 1e-7;  // m/s per N
 }  // namespace
 
 ErpCfm contact_erp_cfm(double stiffness, double damping, double h) {

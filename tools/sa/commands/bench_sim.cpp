@@ -93,7 +93,7 @@ void add_bench_sim(CLI::App& bench) {
   c->add_option("--duration", args->duration, "Simulated seconds per case")->capture_default_str();
   c->add_option("--substeps", args->substeps,
                  "Fixed physics substeps per 1 ms tick (default: adaptive, 1 free / 4 in contact / up to 16 at impacts)");
-  c->add_option("--contact-substeps", args->contact_substeps, "Adaptive: substeps in contact (default 4)");
+  c->add_option("--contact-substeps", args->contact_substeps, "Adaptive: substeps in contact (default 1)");
   c->add_option("--solver", args->solver, "step (dWorldStep, default) or quickstep (dWorldQuickStep)")
       ->capture_default_str();
   c->add_flag("--json", args->json, "One JSON object on stdout");

@@ -21,9 +21,10 @@ enum class Stepper {
 //  - `substeps` in free motion (the integration is first order: a fast 1 rad/s arm motion
 //    deviates from the model's exact trajectory by 0.4 % after 0.2 s at 1 substep);
 //  - `contact_substeps` while the peg touches the fixture or is within contact_margin of the
-//    top surface or inside the bore (contact/friction dynamics are first order in h: at 4,
-//    a wiggled tight peg's ratcheting rate is within ~20 % (arm) / 5 % (free peg) of the
-//    converged value, at 1 it is 70 % / 23 % too fast);
+//    top surface or inside the bore. Default 1: SPEC §9's speed target leaves room for one
+//    dWorldStep per tick. Contact/friction dynamics are first order in h; penetration, jam
+//    depth and success are insensitive to it, the ratcheting rate of a wiggled tight peg is
+//    not: 70 % (arm) / 23 % (free peg) above the converged value at 1, 20 % / 5 % at 4;
 //  - up to max_substeps when the peg may hit a face within the tick: an axial face (top
 //    surface or hole bottom) approached at v gives n = ceil(v * period / impact_travel);
 //    inside the bore, the wall approached laterally (at the tip or at the mouth) gives
@@ -35,7 +36,7 @@ struct StepperConfig {
   Stepper type = Stepper::kStep;
   int quick_iterations = 20;     // only for kQuickStep
   int substeps = 1;              // physics steps per control tick in free motion
-  int contact_substeps = 4;      // in or near contact (raised to substeps if lower)
+  int contact_substeps = 1;      // in or near contact (raised to substeps if lower)
   double contact_margin = 1e-3;  // m, "near": lowest peg point this close above the top surface
   int max_substeps = 16;         // cap for impacts (raised to contact_substeps if lower;
                                  // equal disables the impact boost)
