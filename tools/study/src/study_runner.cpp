@@ -122,6 +122,9 @@ StudyOutcome run_study(const StudyRun& run) {
         _exit(127);
       }
       close(fds[1]);
+      // Non-blocking: the loop below reads every worker's pipe after poll(); a blocking read
+      // on a worker still running would stall the others' turnover until it printed.
+      fcntl(fds[0], F_SETFL, fcntl(fds[0], F_GETFL) | O_NONBLOCK);
       w.pid = pid;
       w.fd = fds[0];
       w.output.clear();
