@@ -19,22 +19,21 @@ LeaderArmScene::LeaderArmScene(const robot_model::RobotDescription& description,
 void LeaderArmScene::set_q(const Vector7& q, const Vector7& dq) noexcept {
   q_ = q;
   dq_ = dq;
-  O_T_EE_ = model_.ee_pose(q_, data_);
+  model_.jacobians(q_, data_);
 }
 
 void LeaderArmScene::tick(const Vector7& tau, const Vector6& hand_wrench_O) noexcept {
   for (int i = 0; i < substeps_; ++i) substep(tau, hand_wrench_O);
-  O_T_EE_ = model_.ee_pose(q_, data_);
 }
 
 void LeaderArmScene::substep(const Vector7& tau, const Vector6& hand_wrench_O) noexcept {
   // The hand grips the EE: its force acts at the EE origin, its moment on link 7.
-  model_.jacobians(q_, data_);
   Vector7 t = tau + data_.J_O.transpose() * hand_wrench_O;
   if (friction_.enabled) t -= friction_.viscous.cwiseProduct(dq_);
   dq_ += h_ * model_.forward_dynamics(q_, dq_, t, data_);
   if (friction_.enabled && (friction_.coulomb.array() > 0.0).any()) apply_coulomb(data_.M);
   q_ += h_ * dq_;
+  model_.jacobians(q_, data_);
 }
 
 void LeaderArmScene::apply_coulomb(const robot_model::Matrix7& M) noexcept {

@@ -31,13 +31,11 @@ class LeaderSimNode final : public runtime::Component {
     const robot_model::Tool tool = task.peg_tool();
     d.F_T_EE = tool.F_T_EE;
     d.payload = robot_model::LinkInertia{};
-    description_ = d;
     scene_ = std::make_unique<LeaderArmScene>(d, substeps, 1.0 / ctx.rate_hz(), friction);
     q0_ = follower_sim::start_configuration(task, start);
     scene_->set_q(q0_);
     const double brake_ms = p.get("brake_timeout_ms", 50.0, 1.0, 10000.0);
     brakes_ = std::make_unique<sim::Brakes>(static_cast<int64_t>(std::ceil(brake_ms * 1e-3 * ctx.rate_hz())));
-    model_ = std::make_unique<robot_model::RobotModel>(d);
     Params sp = p.sub("sensing");
     sensing_ = std::make_unique<sim::SensingModel>(
         p.get_bool("noiseless", false) ? sim::SensingConfig::noiseless() : sim::SensingConfig::from_params(sp),
@@ -73,10 +71,10 @@ class LeaderSimNode final : public runtime::Component {
       scene_->set_q(brakes_->ever_commanded() ? q_brake_ : q0_);  // see sa/sim/brakes.hpp
     }
     scene_->state(q, dq);
-    model_->jacobians(q, data_);
+    const robot_model::ModelData& k = scene_->kinematics();
     // What the arm's torque sensing sees of the hand: tau_ext = J_O^T w_O.
-    const Vector7 tau_ext = !braked ? Vector7(data_.J_O.transpose() * hand_) : Vector7::Zero();
-    sim::SensingInput in{q, dq, tau_, tau_ext, data_.J_EE};
+    const Vector7 tau_ext = !braked ? Vector7(k.J_O.transpose() * hand_) : Vector7::Zero();
+    sim::SensingInput in{q, dq, tau_, tau_ext, k.J_EE};
     sensing_->update(in, sensed_);
     sa_msg_RobotState s{};
     Eigen::Map<Vector7>(s.q) = sensed_.q;
@@ -96,10 +94,7 @@ class LeaderSimNode final : public runtime::Component {
   }
 
  private:
-  robot_model::RobotDescription description_;
   std::unique_ptr<LeaderArmScene> scene_;
-  std::unique_ptr<robot_model::RobotModel> model_;
-  robot_model::ModelData data_;
   std::unique_ptr<sim::SensingModel> sensing_;
   sim::SensingOutput sensed_;
   Vector7 q0_ = Vector7::Zero(), tau_ = Vector7::Zero();

@@ -31,7 +31,9 @@ class LeaderArmScene {
     q = q_;
     dq = dq_;
   }
-  const Eigen::Isometry3d& ee_pose() const { return O_T_EE_; }
+  // Link frames, EE pose and Jacobians (J_O, J_EE) at the current configuration.
+  const robot_model::ModelData& kinematics() const { return data_; }
+  const Eigen::Isometry3d& ee_pose() const { return data_.O_T[robot_model::kDof + 1]; }
   // Kinetic and potential energy of the arm (J), from the model.
   double kinetic_energy() const noexcept { return model_.kinetic_energy(q_, dq_, data_); }
   double potential_energy() const noexcept { return model_.potential_energy(q_, data_); }
@@ -43,12 +45,11 @@ class LeaderArmScene {
   void apply_coulomb(const robot_model::Matrix7& M) noexcept;
 
   robot_model::RobotModel model_;
-  mutable robot_model::ModelData data_;
+  mutable robot_model::ModelData data_;  // FK and Jacobians valid at q_ between calls
   sim::JointFriction friction_;
   int substeps_;
   double h_;
   Vector7 q_ = Vector7::Zero(), dq_ = Vector7::Zero();
-  Eigen::Isometry3d O_T_EE_ = Eigen::Isometry3d::Identity();
 };
 
 }  // namespace sa::leader_sim
