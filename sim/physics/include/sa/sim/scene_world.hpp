@@ -41,7 +41,8 @@ struct StepperConfig {
   int max_substeps = 16;         // cap for impacts (raised to contact_substeps if lower;
                                  // equal disables the impact boost)
   double impact_travel = 5e-6;   // m, tolerated travel into an axial face per substep at impact
-  double radial_impact_travel = 1e-6;  // m, same for the bore wall
+  double radial_impact_travel = 2e-6;  // m, same for the bore wall (1e-6 costs 15 % more steps in
+                                       // a wiggled insertion for 0.4 um less penetration)
   double control_period = 1e-3;  // s
   double joint_erp = 0.2;        // world ERP/CFM for the joints (not the contacts)
   double joint_cfm = 1e-10;
