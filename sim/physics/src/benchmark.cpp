@@ -93,6 +93,60 @@ SimBenchmarkCase run_case(const char* name, FollowerScene& scene, int ticks, Con
   return c;
 }
 
+// See SimBenchmarkAnchor.
+double anchor_us_per_tick(const FollowerScene& scene, const rm::Vector7& q, Stepper type, int ticks) {
+  WorldHandle world(dWorldCreate());
+  const rm::RobotDescription& d = scene.description();
+  dWorldSetGravity(world.get(), d.gravity_O.x(), d.gravity_O.y(), d.gravity_O.z());
+  dWorldSetERP(world.get(), 0.2);
+  dWorldSetCFM(world.get(), 1e-10);
+  dWorldSetQuickStepNumIterations(world.get(), 20);
+  JointGroupHandle group(dJointGroupCreate(0));
+  ArmSim arm(world.get(), d);
+  arm.set_q(q);
+  rm::RobotModel model(d);
+  rm::ModelData md;
+  model.gravity(q, md);
+  arm.apply_torques(md.g);
+  const double h = scene.world().stepper().control_period;
+  const ContactModel cm;
+  const ErpCfm ec = contact_erp_cfm(cm.stiffness, cm.damping, h);
+  const Eigen::Isometry3d T = arm.ee_pose();
+  double cpu = 0.0;
+  for (int k = 0; k < ticks; ++k) {
+    const double c0 = thread_cpu_seconds();
+    for (int i = 0; i < 8; ++i) {
+      const double phi = std::numbers::pi * i / 4.0;
+      const Eigen::Vector3d radial(std::cos(phi), std::sin(phi), 0.0);
+      const Eigen::Vector3d p = T * Eigen::Vector3d(0.02 * radial);
+      const Eigen::Vector3d n = i % 2 == 0 ? Eigen::Vector3d(T.linear() * -radial) : Eigen::Vector3d(T.linear().col(2));
+      dContact c{};
+      c.geom.pos[0] = p.x();
+      c.geom.pos[1] = p.y();
+      c.geom.pos[2] = p.z();
+      c.geom.normal[0] = n.x();
+      c.geom.normal[1] = n.y();
+      c.geom.normal[2] = n.z();
+      c.surface.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM | dContactSlip1 | dContactSlip2;
+      c.surface.slip1 = c.surface.slip2 = cm.friction_slip;
+      c.surface.mu = cm.friction;
+      c.surface.soft_erp = ec.erp;
+      c.surface.soft_cfm = ec.cfm;
+      dJointAttach(dJointCreateContact(world.get(), group.get(), &c), arm.link_body(kDof - 1), nullptr);
+    }
+    arm.pre_step();
+    if (type == Stepper::kStep) {
+      dWorldStep(world.get(), h);
+    } else {
+      dWorldQuickStep(world.get(), h);
+    }
+    arm.post_step();
+    dJointGroupEmpty(group.get());
+    cpu += thread_cpu_seconds() - c0;
+  }
+  return 1e6 * cpu / ticks;
+}
+
 }  // namespace
 
 SimBenchmarkResult run_sim_benchmark(const Task& task, const SimBenchmarkOptions& o) {
@@ -163,6 +217,8 @@ SimBenchmarkResult run_sim_benchmark(const Task& task, const SimBenchmarkOptions
       F << R_OH * f_H, m_O;
       tau = md.J_O.transpose() * F + md.c + md.g - d_null.cwiseProduct(r.dq);
     });
+    res.anchor.step_us_per_tick = anchor_us_per_tick(scene, q0, Stepper::kStep, ticks);
+    res.anchor.quickstep_us_per_tick = anchor_us_per_tick(scene, q0, Stepper::kQuickStep, ticks);
   }
   return res;
 }

@@ -6,10 +6,6 @@
 #include "sa/common/error.hpp"
 
 namespace sa::sim {
-namespace {
-constexpr double kFrictionSlip = 1e-7;  // m/s per N
-}  // namespace
-
 ErpCfm contact_erp_cfm(double stiffness, double damping, double h) {
   const double d = h * stiffness + damping;
   return ErpCfm{h * stiffness / d, 1.0 / d};
@@ -57,9 +53,7 @@ int PegHoleContacts::prepare(double h) noexcept {
     dContact c{};
     c.geom = g;
     c.surface.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM | dContactFDir1 | dContactSlip1 | dContactSlip2;
-    // A tiny force-dependent slip regularises the friction rows of redundant contacts for
-    // the Dantzig LCP (creep = slip * friction force, 0.1 um/s at 10 N).
-    c.surface.slip1 = c.surface.slip2 = kFrictionSlip;
+    c.surface.slip1 = c.surface.slip2 = model_.friction_slip;
     c.surface.mu = model_.friction;
     c.surface.soft_erp = ec.erp;
     c.surface.soft_cfm = ec.cfm;

@@ -62,9 +62,14 @@ void run(const BenchSimArgs& a) {
   if (a.json) {
     std::printf("{\"task\": \"%s\", \"solver\": \"%s\", \"substeps\": %d, \"contact_substeps\": %d, \"max_substeps\": %d, "
                 "\"control_period_ms\": %.3f, "
-                "\"free_motion\": %s, \"insertion\": %s}\n",
+                "\"free_motion\": %s, \"insertion\": %s, "
+                "\"anchor\": {\"what\": \"bare ODE arm + %d contact joints, one step per tick\", "
+                "\"dWorldStep_us_per_tick\": %.2f, \"dWorldQuickStep_us_per_tick\": %.2f}, "
+                "\"insertion_over_anchor\": %.2f}\n",
                 r.task.c_str(), r.solver.c_str(), r.substeps, st.contact_substeps, st.max_substeps, 1e3 * st.control_period,
-                case_json(r.free_motion).c_str(), case_json(r.insertion).c_str());
+                case_json(r.free_motion).c_str(), case_json(r.insertion).c_str(), r.anchor.contacts,
+                r.anchor.step_us_per_tick, r.anchor.quickstep_us_per_tick,
+                r.insertion.us_per_tick / r.anchor.step_us_per_tick);
   } else {
     std::printf("follower simulator, task %s, %s, substeps per 1 ms tick: %d free, %d in contact, up to %d at impacts; "
                 "%.1f s per case\n",
@@ -79,6 +84,11 @@ void run(const BenchSimArgs& a) {
                   c->final_depth * 1e3, c->max_penetration * 1e6, c->max_radial_penetration * 1e6,
                   c->diverged ? "  DIVERGED (stopped)" : "");
     }
+    std::printf("  anchor       bare ODE arm + %d contact joints, one step per tick: dWorldStep %.1f us, "
+                "dWorldQuickStep(20) %.1f us (SPEC §9 quotes ~36 / ~20 us for this kind of machine); "
+                "insertion / anchor = %.2f\n",
+                r.anchor.contacts, r.anchor.step_us_per_tick, r.anchor.quickstep_us_per_tick,
+                r.insertion.us_per_tick / r.anchor.step_us_per_tick);
   }
   set_exit_code(0);
 }
@@ -92,7 +102,7 @@ void add_bench_sim(CLI::App& bench) {
   c->add_option("--task", args->task, "Task name or path")->capture_default_str();
   c->add_option("--duration", args->duration, "Simulated seconds per case")->capture_default_str();
   c->add_option("--substeps", args->substeps,
-                 "Fixed physics substeps per 1 ms tick (default: adaptive, 1 free / 4 in contact / up to 16 at impacts)");
+                 "Fixed physics substeps per 1 ms tick (default: adaptive, 1 free / 1 in contact / up to 16 at impacts)");
   c->add_option("--contact-substeps", args->contact_substeps, "Adaptive: substeps in contact (default 1)");
   c->add_option("--solver", args->solver, "step (dWorldStep, default) or quickstep (dWorldQuickStep)")
       ->capture_default_str();

@@ -129,7 +129,7 @@ void setup(CLI::App& app) {
   probe->add_option("--duration", args->duration, "Simulated time, s")->capture_default_str();
   probe->add_option("--friction", args->friction, "Override the material pair's Coulomb coefficient");
   probe->add_option("--substeps", args->substeps,
-                    "Fixed physics substeps per 1 ms tick (default: adaptive, 1 free / 4 in contact / up to 16 at impacts)");
+                    "Fixed physics substeps per 1 ms tick (default: adaptive, 1 free / 1 in contact / up to 16 at impacts)");
   probe->add_option("--contact-substeps", args->contact_substeps, "Adaptive: substeps in contact (default 1)");
   probe->add_flag("--json", args->json, "One JSON object on stdout");
   probe->callback([args] { run_probe_command(*args); });

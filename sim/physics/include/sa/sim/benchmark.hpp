@@ -42,11 +42,23 @@ struct SimBenchmarkCase {
   bool diverged = false;             // stopped: a joint rate exceeded 50 rad/s (unstable solver)
 };
 
+// The anchor measured in the same run (SPEC §9's reference point): the bare ODE arm (the same
+// 7 bodies and hinges, gravity-compensated) with 8 contact joints on its last body, created
+// every tick at fixed points of a ring at the EE (4 radial, 4 axial normals, the scene's
+// contact softness and friction, zero depth), one world step per 1 ms tick, no collider, no
+// outputs. It shows what the machine does right now, so runs on a busy or quiet host compare.
+struct SimBenchmarkAnchor {
+  int contacts = 8;
+  double step_us_per_tick = 0.0;       // dWorldStep, mean thread CPU time
+  double quickstep_us_per_tick = 0.0;  // dWorldQuickStep, 20 iterations
+};
+
 struct SimBenchmarkResult {
   std::string task;
   int substeps = 0;
   std::string solver;
   SimBenchmarkCase free_motion, insertion;
+  SimBenchmarkAnchor anchor;
 };
 
 SimBenchmarkResult run_sim_benchmark(const Task& task, const SimBenchmarkOptions& options = {});

@@ -21,6 +21,9 @@ struct ContactModel {
   double stiffness = 1.0e8;  // N/m per contact point
   double damping = 2.0e4;    // N s/m per contact point (about critical for 1 kg)
   double friction = 0.3;     // Coulomb coefficient (scenes take it from the task)
+  // Force-dependent slip of the friction rows (m/s per N: 1 um/s creep at 10 N): regularises
+  // redundant contact sets for the Dantzig LCP.
+  double friction_slip = 1e-7;
   ColliderSettings collider{};
 };
 
