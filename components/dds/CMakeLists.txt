@@ -1,3 +1,4 @@
 sa_add_library(NAME dds
-  SOURCES src/endpoint.cpp src/error.cpp src/qos.cpp src/participant.cpp src/topic_registry.cpp src/waitset.cpp
+  SOURCES src/component_status.cpp src/endpoint.cpp src/error.cpp src/qos.cpp src/participant.cpp src/topic_registry.cpp
+          src/waitset.cpp
   PUBLIC_DEPS sa::common sa::idl CycloneDDS::ddsc)

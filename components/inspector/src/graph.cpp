@@ -11,37 +11,6 @@
 namespace sa::inspector {
 namespace {
 
-std::string state_name(sa_msg_LifecycleState s) {
-  switch (s) {
-    case sa_msg_STATE_UNCONFIGURED: return "UNCONFIGURED";
-    case sa_msg_STATE_INACTIVE: return "INACTIVE";
-    case sa_msg_STATE_ACTIVE: return "ACTIVE";
-    case sa_msg_STATE_FINALIZED: return "FINALIZED";
-    case sa_msg_STATE_ERROR: return "ERROR";
-  }
-  return "?";
-}
-
-ComponentInfo to_info(const sa_msg_ComponentStatus& s) {
-  ComponentInfo c;
-  c.component = s.component;
-  c.type = s.type;
-  c.process = s.process;
-  c.host = s.host;
-  c.pid = s.pid;
-  c.state = state_name(s.state);
-  c.detail = s.detail;
-  c.rate_configured_hz = s.rate_configured_hz;
-  c.rate_measured_hz = s.rate_measured_hz;
-  c.jitter_p99_us = s.jitter_p99_us;
-  c.ticks = s.ticks;
-  c.overruns = s.overruns;
-  c.deadline_misses = s.deadline_misses;
-  for (uint32_t i = 0; i < s.writes._length; ++i) c.writes.emplace_back(s.writes._buffer[i]);
-  for (uint32_t i = 0; i < s.reads._length; ++i) c.reads.emplace_back(s.reads._buffer[i]);
-  return c;
-}
-
 std::string join(const std::vector<std::string>& v, const char* sep = ", ") {
   std::string s;
   for (const auto& x : v) s += (s.empty() ? "" : sep) + x;
@@ -65,7 +34,7 @@ int StatusCollector::poll() {
   const int64_t now = monotonic_now_ns();
   return reader_.take_each([&](const sa_msg_ComponentStatus& s, const dds_sample_info_t&) {
     Entry& e = latest_[s.component];
-    e.info = to_info(s);
+    static_cast<dds::ComponentStatusView&>(e.info) = dds::to_view(s);
     e.received_mono_ns = now;
   });
 }

@@ -7,41 +7,6 @@
 
 namespace sa::launcher {
 
-std::string to_string(sa_msg_LifecycleState s) {
-  switch (s) {
-    case sa_msg_STATE_UNCONFIGURED: return "UNCONFIGURED";
-    case sa_msg_STATE_INACTIVE: return "INACTIVE";
-    case sa_msg_STATE_ACTIVE: return "ACTIVE";
-    case sa_msg_STATE_FINALIZED: return "FINALIZED";
-    case sa_msg_STATE_ERROR: return "ERROR";
-  }
-  return "?";
-}
-
-ComponentHealth to_health(const sa_msg_ComponentStatus& s) {
-  ComponentHealth h;
-  h.component = s.component;
-  h.type = s.type;
-  h.process = s.process;
-  h.host = s.host;
-  h.pid = s.pid;
-  h.state = to_string(s.state);
-  h.detail = s.detail;
-  h.rate_configured_hz = s.rate_configured_hz;
-  h.rate_measured_hz = s.rate_measured_hz;
-  h.jitter_p50_us = s.jitter_p50_us;
-  h.jitter_p99_us = s.jitter_p99_us;
-  h.step_p99_us = s.step_time_p99_us;
-  h.ticks = s.ticks;
-  h.overruns = s.overruns;
-  h.deadline_misses = s.deadline_misses;
-  for (uint32_t i = 0; i < s.counters._length; ++i) h.counters.emplace_back(s.counters._buffer[i].name, s.counters._buffer[i].value);
-  for (uint32_t i = 0; i < s.writes._length; ++i) h.writes.emplace_back(s.writes._buffer[i]);
-  for (uint32_t i = 0; i < s.reads._length; ++i) h.reads.emplace_back(s.reads._buffer[i]);
-  h.received_mono_ns = monotonic_now_ns();
-  return h;
-}
-
 StatusCollector::StatusCollector(dds::Participant& p) : reader_(p, dds::topics::status()) {}
 
 int StatusCollector::poll() {
@@ -57,7 +22,10 @@ int StatusCollector::poll() {
     for (int i = 0; i < n; ++i) {
       const auto& s = *static_cast<const sa_msg_ComponentStatus*>(ptrs[i]);
       if (infos[i].valid_data) {
-        latest_[s.component] = to_health(s);
+        ComponentHealth& h = latest_[s.component];
+        h = ComponentHealth{};
+        static_cast<dds::ComponentStatusView&>(h) = dds::to_view(s);
+        h.received_mono_ns = monotonic_now_ns();
         ++valid;
       } else if (infos[i].instance_state != DDS_IST_ALIVE) {
         // Key fields are set in invalid samples.

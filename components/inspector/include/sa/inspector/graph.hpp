@@ -8,17 +8,13 @@
 #include <string>
 #include <vector>
 
+#include "sa/dds/component_status.hpp"
 #include "sa/dds/endpoint.hpp"
 #include "sa/inspector/discovery.hpp"
 
 namespace sa::inspector {
 
-struct ComponentInfo {
-  std::string component, type, process, host, state, detail;
-  int pid = 0;
-  double rate_configured_hz = 0, rate_measured_hz = 0, jitter_p99_us = 0;
-  uint64_t ticks = 0, overruns = 0, deadline_misses = 0;
-  std::vector<std::string> writes, reads;
+struct ComponentInfo : dds::ComponentStatusView {
   double age_s = 0;  // since its last status arrived
 };
 

@@ -5,25 +5,18 @@
 #include <string>
 #include <vector>
 
+#include "sa/dds/component_status.hpp"
 #include "sa/dds/endpoint.hpp"
 
 namespace sa::launcher {
 
-struct ComponentHealth {
-  std::string component, type, process, host, state, detail;
-  int pid = 0;
-  double rate_configured_hz = 0, rate_measured_hz = 0, jitter_p50_us = 0, jitter_p99_us = 0, step_p99_us = 0;
-  uint64_t ticks = 0, overruns = 0, deadline_misses = 0;
-  std::vector<std::pair<std::string, int64_t>> counters;
-  std::vector<std::string> writes, reads;
+struct ComponentHealth : dds::ComponentStatusView {
   int64_t received_mono_ns = 0;  // local receive time (monotonic)
   // False once DDS reports the component's status writer gone (its process exited,
   // or its lease expired: liveliness lost), until a new sample arrives.
   bool alive = true;
 };
 
-std::string to_string(sa_msg_LifecycleState s);
-ComponentHealth to_health(const sa_msg_ComponentStatus& s);
 
 // Collects the latest status per component from a reader on sa/status.
 class StatusCollector {

@@ -1,0 +1,41 @@
+#include "sa/dds/component_status.hpp"
+
+namespace sa::dds {
+
+const char* lifecycle_state_name(sa_msg_LifecycleState s) noexcept {
+  switch (s) {
+    case sa_msg_STATE_UNCONFIGURED: return "UNCONFIGURED";
+    case sa_msg_STATE_INACTIVE: return "INACTIVE";
+    case sa_msg_STATE_ACTIVE: return "ACTIVE";
+    case sa_msg_STATE_FINALIZED: return "FINALIZED";
+    case sa_msg_STATE_ERROR: return "ERROR";
+  }
+  return "?";
+}
+
+ComponentStatusView to_view(const sa_msg_ComponentStatus& s) {
+  ComponentStatusView v;
+  v.component = s.component;
+  v.type = s.type;
+  v.process = s.process;
+  v.host = s.host;
+  v.pid = s.pid;
+  v.state = lifecycle_state_name(s.state);
+  v.detail = s.detail;
+  v.rate_configured_hz = s.rate_configured_hz;
+  v.rate_measured_hz = s.rate_measured_hz;
+  v.jitter_p50_us = s.jitter_p50_us;
+  v.jitter_p99_us = s.jitter_p99_us;
+  v.step_p99_us = s.step_time_p99_us;
+  v.ticks = s.ticks;
+  v.overruns = s.overruns;
+  v.deadline_misses = s.deadline_misses;
+  for (uint32_t i = 0; i < s.counters._length; ++i) {
+    v.counters.emplace_back(s.counters._buffer[i].name, s.counters._buffer[i].value);
+  }
+  for (uint32_t i = 0; i < s.writes._length; ++i) v.writes.emplace_back(s.writes._buffer[i]);
+  for (uint32_t i = 0; i < s.reads._length; ++i) v.reads.emplace_back(s.reads._buffer[i]);
+  return v;
+}
+
+}  // namespace sa::dds
