@@ -11,6 +11,17 @@ ErpCfm contact_erp_cfm(double stiffness, double damping, double h) {
   return ErpCfm{h * stiffness / d, 1.0 / d};
 }
 
+dSurfaceParameters contact_surface(const ContactModel& model, double h) {
+  const ErpCfm ec = contact_erp_cfm(model.stiffness, model.damping, h);
+  dSurfaceParameters s{};
+  s.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM | dContactSlip1 | dContactSlip2;
+  s.mu = model.friction;
+  s.slip1 = s.slip2 = model.friction_slip;
+  s.soft_erp = ec.erp;
+  s.soft_cfm = ec.cfm;
+  return s;
+}
+
 PegHoleContacts::PegHoleContacts(dWorldID world, dBodyID peg_body, dGeomID peg_geom, dGeomID hole_geom,
                                  PegHoleCollider& collider, const ContactModel& model)
     : world_(world), body_(peg_body), peg_(peg_geom), hole_(hole_geom), collider_(collider), model_(model) {
@@ -39,7 +50,7 @@ int PegHoleContacts::prepare(double h) noexcept {
   // dCollide(peg, hole) ran the collider; its last points carry the features, same order.
   const ContactPoint* pts = collider_.last_contacts();
   if (count_ > 0) raw_features_ |= collider_.last_raw_features();
-  const ErpCfm ec = contact_erp_cfm(model_.stiffness, model_.damping, h);
+  const dSurfaceParameters surface = contact_surface(model_, h);
   for (int i = 0; i < count_; ++i) {
     const dContactGeom& g = geoms_[static_cast<size_t>(i)];
     ContactRecord& r = records_[static_cast<size_t>(i)];
@@ -52,11 +63,8 @@ int PegHoleContacts::prepare(double h) noexcept {
 
     dContact c{};
     c.geom = g;
-    c.surface.mode = dContactApprox1 | dContactSoftERP | dContactSoftCFM | dContactFDir1 | dContactSlip1 | dContactSlip2;
-    c.surface.slip1 = c.surface.slip2 = model_.friction_slip;
-    c.surface.mu = model_.friction;
-    c.surface.soft_erp = ec.erp;
-    c.surface.soft_cfm = ec.cfm;
+    c.surface = surface;
+    c.surface.mode |= dContactFDir1;
     // First friction direction: on the bore wall the hole axis (the insertion direction:
     // the axial friction is then exactly mu N, free of the pyramid's corners); on the axial
     // faces the sliding direction. Projected on the tangent plane.

@@ -11,7 +11,6 @@
 
 namespace sa::bench {
 
-
 namespace {
 
 // A component that does a little arithmetic: the loop's own cost stays visible.

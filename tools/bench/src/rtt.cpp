@@ -25,7 +25,6 @@
 
 namespace sa::bench {
 
-
 namespace {
 
 LatencySummary summarize(const std::vector<double>& us, uint64_t lost) {

@@ -28,7 +28,6 @@ std::string read_text(const std::string& path) {
   return ss.str();
 }
 
-
 double json_number(const std::string& json, const std::string& key) {
   std::smatch m;
   if (std::regex_search(json, m, std::regex("\"" + key + "\":([-0-9.eE+]+)"))) return std::stod(m[1]);

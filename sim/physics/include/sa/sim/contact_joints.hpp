@@ -32,6 +32,9 @@ struct ErpCfm {
   double cfm = 1e-10;
 };
 ErpCfm contact_erp_cfm(double stiffness, double damping, double h);
+// The ODE surface of one contact for substep h: Coulomb friction scaled by the normal force
+// (dContactApprox1), the spring-damper as soft ERP/CFM, and the friction slip.
+dSurfaceParameters contact_surface(const ContactModel& model, double h);
 
 // One contact of the last substep, with the force the hole exerts on the peg.
 struct ContactRecord {

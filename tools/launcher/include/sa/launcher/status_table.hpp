@@ -17,7 +17,6 @@ struct ComponentHealth : dds::ComponentStatusView {
   bool alive = true;
 };
 
-
 // Collects the latest status per component from a reader on sa/status.
 class StatusCollector {
  public:
