@@ -108,9 +108,10 @@ void PeerLink::send_hello(const std::string& target, bool reply) noexcept {
 void PeerLink::run() noexcept {
   while (!quit_.load()) {
     if (waitset_.wait(DDS_MSECS(200)) == 0) continue;
-    // Stamp once per wake-up, before parsing: t2 (ping) and t4 (pong) as early as possible.
-    const int64_t now = wall_now_ns();
-    reader_.take_each([&](const sa_msg_Command& c, const dds_sample_info_t&) { handle(c, now); });
+    // Stamp t2 (ping) and t4 (pong) per sample once it is taken, before parsing. A stamp
+    // taken at wake-up can precede a sample that arrived between the wake-up and the take,
+    // which breaks the clock estimate's error bound (|offset error| <= half the round trip).
+    reader_.take_each([&](const sa_msg_Command& c, const dds_sample_info_t&) { handle(c, wall_now_ns()); });
   }
 }
 
