@@ -5,6 +5,8 @@ sa_add_library(NAME sim_physics
     src/profile.cpp
     src/peg_hole_contact.cpp
     src/ode_support.cpp
+    src/box_lcp.cpp
+    src/peg_dynamics.cpp
     src/contact_joints.cpp
     src/scene_world.cpp
     src/ground_truth.cpp

@@ -59,6 +59,7 @@ class FollowerSimNode final : public runtime::Component {
     }
     const double friction = p.get("friction", -1.0, -1.0, 2.0);
     if (friction >= 0) sc.contact.friction = friction;
+    sc.contact.solver = sim::parse_contact_solver(p.get_string("contact_solver", "reduced", {"reduced", "ode"}));
     Params sp = p.sub("sensing");
     sim::SensingConfig sensing = p.get_bool("noiseless", false) ? sim::SensingConfig::noiseless()
                                                                 : sim::SensingConfig::from_params(sp);

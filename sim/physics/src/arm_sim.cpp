@@ -3,6 +3,8 @@
 #include <cmath>
 #include <numbers>
 
+#include <Eigen/Cholesky>
+
 #include "sa/common/error.hpp"
 
 namespace sa::sim {
@@ -74,11 +76,8 @@ ArmSim::ArmSim(dWorldID world, const robot_model::RobotDescription& description,
     const Eigen::Vector3d z = O_T[static_cast<size_t>(i)].linear().col(2);
     dJointSetHingeAnchor(j, o.x(), o.y(), o.z());
     dJointSetHingeAxis(j, z.x(), z.y(), z.z());
-    if (friction_.enabled && friction_.coulomb[i] > 0.0) {
-      dJointSetHingeParam(j, dParamVel, 0.0);
-      dJointSetHingeParam(j, dParamFMax, friction_.coulomb[i]);
-    }
   }
+  set_coulomb_in_hinge_motors(true);
 }
 
 void ArmSim::forward_kinematics(const Vector7& q, std::array<Eigen::Isometry3d, kDof>& O_T) const {
@@ -113,10 +112,19 @@ void ArmSim::set_q(const Vector7& q, const Vector7& dq) {
   q_ = q;
 }
 
+void ArmSim::set_coulomb_in_hinge_motors(bool on) {
+  for (int i = 0; i < kDof; ++i) {
+    const bool motor = on && friction_.enabled && friction_.coulomb[i] > 0.0;
+    dJointSetHingeParam(joint(i), dParamVel, 0.0);
+    dJointSetHingeParam(joint(i), dParamFMax, motor ? friction_.coulomb[i] : 0.0);
+  }
+}
+
 void ArmSim::pre_step() noexcept {
   for (int i = 0; i < kDof; ++i) {
     double t = tau_[i];
     if (friction_.enabled && friction_.viscous[i] > 0.0) t -= friction_.viscous[i] * dJointGetHingeAngleRate(joint(i));
+    tau_step_[i] = t;
     dJointAddHingeTorque(joint(i), t);
   }
 }
@@ -149,6 +157,38 @@ void ArmSim::jacobian(const Eigen::Vector3d& p_O, Jacobian& J) const noexcept {
     J.block<3, 1>(0, i) = zi.cross(p_O - to_eigen(a));
     J.block<3, 1>(3, i) = zi;
   }
+}
+
+ArmPegDynamics::ArmPegDynamics(ArmSim& arm) : arm_(arm), model_(arm.description()) {
+  if (arm_.friction().enabled) {
+    // Rows for joints 1..k, k the last with Coulomb friction (zero bounds hold nothing).
+    for (int i = 0; i < kDof; ++i) {
+      if (arm_.friction().coulomb[i] > 0.0) friction_rows_ = i + 1;
+    }
+  }
+}
+
+void ArmPegDynamics::free_motion(double h, MatrixN& M_inv, VectorN& nu_free) noexcept {
+  Vector7 q, dq;
+  arm_.state(q, dq);
+  // c + g in one Newton-Euler pass (inverse dynamics at zero acceleration).
+  const Vector7 bias = model_.inverse_dynamics(q, dq, Vector7::Zero(), md_);
+  model_.mass_matrix(q, md_);
+  const Eigen::LLT<robot_model::Matrix7> llt(md_.M);
+  M_inv = llt.solve(robot_model::Matrix7::Identity());
+  nu_free = dq + h * (M_inv * (arm_.substep_torques() - bias));
+  for (int i = 0; i < kDof; ++i) {
+    dVector3 a, z;
+    dJointGetHingeAnchor(arm_.joint(i), a);
+    dJointGetHingeAxis(arm_.joint(i), z);
+    anchors_.col(i) = to_eigen(a);
+    axes_.col(i) = to_eigen(z);
+  }
+}
+
+void ArmPegDynamics::point_jacobian(const Eigen::Vector3d& p_O, PointJacobian& G) const noexcept {
+  G.resize(3, kDof);
+  for (int i = 0; i < kDof; ++i) G.col(i) = axes_.col(i).cross(p_O - anchors_.col(i));
 }
 
 double ArmSim::kinetic_energy() const noexcept {

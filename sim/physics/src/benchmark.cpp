@@ -49,19 +49,19 @@ SimBenchmarkCase run_case(const char* name, FollowerScene& scene, int ticks, Con
   c.name = name;
   std::vector<double> tick_us;
   tick_us.reserve(static_cast<size_t>(ticks));
-  double ctrl_s = 0.0, sim_cpu_s = 0.0, contacts = 0.0, substeps = 0.0;
+  double ctrl_s = 0.0, contacts = 0.0, substeps = 0.0;
   int contact_ticks = 0;
   rm::Vector7 tau;
+  // The thread's CPU clock is a system call of ~2 us on a VM: read once around the loop; the
+  // controller's share is taken off with the (vDSO, ~30 ns) monotonic clock.
+  const double cpu0 = thread_cpu_seconds();
   for (int k = 0; k < ticks; ++k) {
-    const double c0 = thread_cpu_seconds();
+    const auto t0 = Clock::now();
     control(k, scene.robot(), tau);
-    const double c1 = thread_cpu_seconds();
     const auto t1 = Clock::now();
     scene.tick(tau);
     const auto t2 = Clock::now();
-    const double c2 = thread_cpu_seconds();
-    ctrl_s += c1 - c0;
-    sim_cpu_s += c2 - c1;
+    ctrl_s += std::chrono::duration<double>(t1 - t0).count();
     substeps += scene.world().tick_substeps();
     tick_us.push_back(std::chrono::duration<double, std::micro>(t2 - t1).count());
     const int n = scene.ground_truth().contact_count;
@@ -77,11 +77,12 @@ SimBenchmarkCase run_case(const char* name, FollowerScene& scene, int ticks, Con
       break;
     }
   }
+  const double cpu_s = thread_cpu_seconds() - cpu0;
   double sum = 0.0;
   for (double x : tick_us) sum += x;
   c.ticks = ticks;
   c.wall_us_per_tick = sum / ticks;
-  c.us_per_tick = 1e6 * sim_cpu_s / ticks;
+  c.us_per_tick = 1e6 * std::max(0.0, cpu_s - ctrl_s) / ticks;
   c.mean_substeps = substeps / ticks;
   c.us_per_tick_p99 = percentile(tick_us, 0.99);
   c.controller_us_per_tick = 1e6 * ctrl_s / ticks;
@@ -125,9 +126,8 @@ double anchor_us_per_tick(const FollowerScene& scene, const rm::Vector7& q, Step
     }
     c.surface = contact_surface(ContactModel{}, h);
   }
-  double cpu = 0.0;
+  const double cpu0 = thread_cpu_seconds();
   for (int k = 0; k < ticks; ++k) {
-    const double c0 = thread_cpu_seconds();
     for (const dContact& c : contacts) {
       dJointAttach(dJointCreateContact(world.get(), group.get(), &c), arm.link_body(kDof - 1), nullptr);
     }
@@ -139,9 +139,8 @@ double anchor_us_per_tick(const FollowerScene& scene, const rm::Vector7& q, Step
     }
     arm.post_step();
     dJointGroupEmpty(group.get());
-    cpu += thread_cpu_seconds() - c0;
   }
-  return 1e6 * cpu / ticks;
+  return 1e6 * (thread_cpu_seconds() - cpu0) / ticks;
 }
 
 }  // namespace

@@ -29,7 +29,10 @@ FollowerScene::FollowerScene(const Task& task, const robot_model::RobotDescripti
   const Eigen::Vector3d g = desc.gravity_O;
   dWorldSetGravity(world_.world(), g.x(), g.y(), g.z());
   arm_ = std::make_unique<ArmSim>(world_.world(), desc, config.joint_friction);
-  world_.attach_peg(arm_->link_body(kDof - 1), arm_->body7_T_EE());
+  arm_dynamics_ = std::make_unique<ArmPegDynamics>(*arm_);
+  // The reduced contact solver takes the joints' Coulomb friction into its own rows.
+  arm_->set_coulomb_in_hinge_motors(world_.contact_solver() == ContactSolver::kOdeJoints);
+  world_.attach_peg(arm_->link_body(kDof - 1), arm_->body7_T_EE(), arm_dynamics_.get());
   set_q(robot_model::panda_ready_q());
 }
 

@@ -34,7 +34,8 @@ FreePegScene::FreePegScene(const Task& task, const FreePegConfig& config)
   dBodySetGravityMode(body_.get(), 0);
   // Body frame: axes of P, origin at the COM.
   body_T_P_.translation() = -total.com;
-  world_.attach_peg(body_.get(), body_T_P_);
+  dynamics_ = std::make_unique<FreeBodyDynamics>(body_.get());
+  world_.attach_peg(body_.get(), body_T_P_, dynamics_.get());
   Eigen::Isometry3d start = Eigen::Isometry3d::Identity();
   start.linear() = Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()).toRotationMatrix();
   start.translation() = Eigen::Vector3d(0.0, 0.0, 0.01);

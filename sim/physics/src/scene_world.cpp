@@ -34,7 +34,7 @@ SceneWorld::SceneWorld(const Task& task, const StepperConfig& stepper, ContactMo
   hole_geom_ = create_hole_geom(*collider_, task_.O_T_H);
 }
 
-void SceneWorld::attach_peg(dBodyID body, const Eigen::Isometry3d& body_T_P) {
+void SceneWorld::attach_peg(dBodyID body, const Eigen::Isometry3d& body_T_P, PegDynamics* dynamics) {
   peg_geom_ = create_peg_geom(*collider_);
   dGeomSetBody(peg_geom_.get(), body);
   dMatrix3 R;
@@ -44,7 +44,7 @@ void SceneWorld::attach_peg(dBodyID body, const Eigen::Isometry3d& body_T_P) {
   dGeomSetOffsetPosition(peg_geom_.get(), t.x(), t.y(), t.z());
   peg_body_ = body;
   contacts_ = std::make_unique<PegHoleContacts>(world_.get(), body, peg_geom_.get(), hole_geom_.get(), *collider_,
-                                                contact_model_);
+                                                contact_model_, dynamics);
 }
 
 void SceneWorld::begin_tick() noexcept {

@@ -22,6 +22,7 @@ struct BenchSimArgs {
   int substeps = 0;
   int contact_substeps = 0;
   std::string solver = "step";
+  std::string contacts = "reduced";
   bool json = false;
 };
 
@@ -58,16 +59,17 @@ void run(const BenchSimArgs& a) {
   } else if (a.solver != "step") {
     throw ConfigError("--solver '" + a.solver + "' must be step or quickstep");
   }
+  o.scene.contact.solver = sim::parse_contact_solver(a.contacts);
   const sim::SimBenchmarkResult r = sim::run_sim_benchmark(task, o);
   if (a.json) {
-    std::printf("{\"task\": \"%s\", \"solver\": \"%s\", \"substeps\": %d, \"contact_substeps\": %d, \"max_substeps\": %d, "
+    std::printf("{\"task\": \"%s\", \"solver\": \"%s\", \"contacts\": \"%s\", \"substeps\": %d, \"contact_substeps\": %d, \"max_substeps\": %d, "
                 "\"control_period_ms\": %.3f, "
                 "\"free_motion\": %s, \"insertion\": %s, "
                 "\"anchor\": {\"what\": \"bare ODE arm + %d contact joints, one step per tick\", "
                 "\"dWorldStep_us_per_tick\": %.2f, \"dWorldQuickStep_us_per_tick\": %.2f}, "
                 "\"insertion_over_anchor\": %.2f}\n",
-                r.task.c_str(), r.solver.c_str(), r.substeps, st.contact_substeps, st.max_substeps, 1e3 * st.control_period,
-                case_json(r.free_motion).c_str(), case_json(r.insertion).c_str(), r.anchor.contacts,
+                r.task.c_str(), r.solver.c_str(), a.contacts.c_str(), r.substeps, st.contact_substeps, st.max_substeps,
+                1e3 * st.control_period, case_json(r.free_motion).c_str(), case_json(r.insertion).c_str(), r.anchor.contacts,
                 r.anchor.step_us_per_tick, r.anchor.quickstep_us_per_tick,
                 r.insertion.us_per_tick / r.anchor.step_us_per_tick);
   } else {
@@ -105,6 +107,9 @@ void add_bench_sim(CLI::App& bench) {
                  "Fixed physics substeps per 1 ms tick (default: adaptive, 1 free / 1 in contact / up to 16 at impacts)");
   c->add_option("--contact-substeps", args->contact_substeps, "Adaptive: substeps in contact (default 1)");
   c->add_option("--solver", args->solver, "step (dWorldStep, default) or quickstep (dWorldQuickStep)")
+      ->capture_default_str();
+  c->add_option("--contacts", args->contacts,
+                "reduced (contact LCP in the arm's joint space, default) or ode (ODE contact joints in the world LCP)")
       ->capture_default_str();
   c->add_flag("--json", args->json, "One JSON object on stdout");
   c->callback([args] { run(*args); });

@@ -65,6 +65,7 @@ struct ProbeArgs {
   double friction = -1.0;
   int substeps = 0;
   int contact_substeps = 0;
+  std::string contacts = "reduced";
   bool json = false;
 };
 
@@ -81,6 +82,7 @@ void run_probe_command(const ProbeArgs& a) {
   o.duration = a.duration;
   if (a.friction >= 0.0) o.scene.contact.friction = a.friction;
   apply_substeps(o.scene.stepper, a.substeps, a.contact_substeps);
+  o.scene.contact.solver = sa::sim::parse_contact_solver(a.contacts);
   const auto& st = o.scene.stepper;
   const sa::sim::ProbeResult r = sa::sim::run_probe(task, o);
   const double mu = a.friction >= 0.0 ? a.friction : task.friction;
@@ -131,6 +133,9 @@ void setup(CLI::App& app) {
   probe->add_option("--substeps", args->substeps,
                     "Fixed physics substeps per 1 ms tick (default: adaptive, 1 free / 1 in contact / up to 16 at impacts)");
   probe->add_option("--contact-substeps", args->contact_substeps, "Adaptive: substeps in contact (default 1)");
+  probe->add_option("--contacts", args->contacts,
+                    "reduced (contact LCP in the body's own coordinates, default) or ode (ODE contact joints)")
+      ->capture_default_str();
   probe->add_flag("--json", args->json, "One JSON object on stdout");
   probe->callback([args] { run_probe_command(*args); });
 

@@ -10,13 +10,16 @@
 //
 // Optional joint friction (off by default), per joint:
 //   viscous  tau = -b dq                       (explicit, per substep)
-//   Coulomb  |tau| <= f_c, opposing motion      (ODE hinge motor with target velocity 0 and
-//                                                maximum force f_c: implicit, sticks exactly)
+//   Coulomb  |tau| <= f_c, opposing motion      (implicit, sticks exactly: an ODE hinge motor
+//                                                with target velocity 0 and maximum force
+//                                                f_c, or a box row of the reduced contact
+//                                                solver, see ArmPegDynamics)
 // panda_friction() gives the Coulomb levels of Gaz et al. 2019 (half the sigmoid swing A).
 #include <array>
 
-#include "sa/robot_model/robot_description.hpp"
+#include "sa/robot_model/robot_model.hpp"
 #include "sa/sim/ode.hpp"
+#include "sa/sim/peg_dynamics.hpp"
 
 namespace sa::sim {
 
@@ -45,6 +48,11 @@ class ArmSim {
   // Joint torques (Nm), held until changed; added to ODE before every physics substep.
   void apply_torques(const Vector7& tau) noexcept { tau_ = tau; }
   const Vector7& applied_torques() const { return tau_; }
+  // Joint torques added to ODE by the last pre_step: the applied ones and the viscous friction.
+  const Vector7& substep_torques() const { return tau_step_; }
+  const JointFriction& friction() const { return friction_; }
+  // Coulomb friction in the hinge motors (the default) or left to the reduced contact solver.
+  void set_coulomb_in_hinge_motors(bool on);
   // Call before / after every dWorldStep.
   void pre_step() noexcept;
   void post_step() noexcept;
@@ -82,7 +90,32 @@ class ArmSim {
   std::array<BodyHandle, kDof> bodies_;
   std::array<JointHandle, kDof> joints_;
   Vector7 tau_ = Vector7::Zero();
+  Vector7 tau_step_ = Vector7::Zero();
   Vector7 q_ = Vector7::Zero();  // unwrapped angles after the last step
+};
+
+// The arm seen from its last body (which carries the peg), for the reduced contact solver:
+// nu = dq, M(q) and c(q, dq) + g(q) from the robot model of the arm's own description (the
+// simulator-vs-model tests check that they are ODE's), G(p) from the ODE hinges' axes and
+// anchors as free_motion() found them, and the joints' Coulomb friction as box rows
+// (set_coulomb_in_hinge_motors(false)).
+class ArmPegDynamics final : public PegDynamics {
+ public:
+  explicit ArmPegDynamics(ArmSim& arm);
+  int dofs() const noexcept override { return kDof; }
+  void free_motion(double h, MatrixN& M_inv, VectorN& nu_free) noexcept override;
+  void point_jacobian(const Eigen::Vector3d& p_O, PointJacobian& G) const noexcept override;
+  int box_rows() const noexcept override { return friction_rows_; }
+  double box_bound(int k) const noexcept override { return arm_.friction().coulomb[k]; }
+  void apply_box_force(int k, double f) noexcept override { dJointAddHingeTorque(arm_.joint(k), f); }
+
+ private:
+  ArmSim& arm_;
+  robot_model::RobotModel model_;
+  robot_model::ModelData md_;
+  // The hinges' anchors and axes at the last free_motion (the substep's configuration).
+  Eigen::Matrix<double, 3, kDof> anchors_, axes_;
+  int friction_rows_ = 0;
 };
 
 }  // namespace sa::sim

@@ -7,8 +7,9 @@
 //                  axis with a lateral preload against the bore wall, pushes it down and rocks
 //                  it (wiggle moment), so that 2-8 contacts are active most of the time.
 // Only FollowerScene::tick() is timed for "sim"; the controller's model evaluation is timed
-// separately ("controller"). Times are the thread's CPU time (robust on a shared machine);
-// the wall-clock mean is reported too. Real-time factor = control period / CPU time per tick.
+// separately ("controller"). "sim" is the thread's CPU time of the loop (robust on a shared
+// machine) less the controller's time; the wall-clock mean and p99 of the ticks are reported
+// too. Real-time factor = control period / CPU time per tick.
 #include <string>
 
 #include "sa/sim/follower_scene.hpp"

@@ -1,6 +1,6 @@
 #pragma once
-// ODE contact joints between the peg body and the static hole fixture, one physics substep
-// at a time, with their constraint forces read back (dJointSetFeedback).
+// Contact forces between the peg body and the static hole fixture, one physics substep at a
+// time.
 //
 // Contact model: each contact point is a spring-damper of stiffness kp (N/m) and damping
 // kd (N s/m) along its normal, realised exactly by ODE's constraint softness for the
@@ -9,13 +9,30 @@
 // Friction: Coulomb, ODE's friction pyramid scaled by the normal force (dContactApprox1),
 // first friction direction along the sliding velocity (or the hole axis when sticking) so
 // that the axial sliding friction is exactly mu N.
+//
+// Two solvers of that same model (ContactSolver):
+//  - kReduced (default): the contact rows alone, in the peg body's generalised velocities
+//    (PegDynamics: the arm's joint rates), solved exactly (BoxLcp); the forces are then
+//    applied to the ODE bodies and ODE steps the bodies and hinges. This is the Schur
+//    complement of ODE's own system on the hinge rows: for the arm a 3k-row problem instead
+//    of 35 + 3k rows in ODE's dense LCP, which takes most of a contact tick.
+//  - kOdeJoints: ODE contact joints solved with the hinges by dWorldStep's LCP (or
+//    QuickStep); the reference the reduced solver is tested against.
 #include <array>
 #include <cstdint>
+#include <string_view>
 
+#include "sa/sim/box_lcp.hpp"
 #include "sa/sim/ode.hpp"
+#include "sa/sim/peg_dynamics.hpp"
 #include "sa/sim/peg_hole_contact.hpp"
 
 namespace sa::sim {
+
+enum class ContactSolver { kReduced, kOdeJoints };
+// "reduced" / "ode"; parse throws sa::ConfigError naming the choices.
+std::string_view to_string(ContactSolver s);
+ContactSolver parse_contact_solver(std::string_view name);
 
 struct ContactModel {
   double stiffness = 1.0e8;  // N/m per contact point
@@ -24,6 +41,7 @@ struct ContactModel {
   // Force-dependent slip of the friction rows (m/s per N: 1 um/s creep at 10 N): regularises
   // redundant contact sets for the Dantzig LCP.
   double friction_slip = 1e-7;
+  ContactSolver solver = ContactSolver::kReduced;
   ColliderSettings collider{};
 };
 
@@ -50,15 +68,19 @@ class PegHoleContacts {
   static constexpr int kMaxContacts = 32;
 
   // peg_body carries peg_geom; hole_geom is static. The collider must be the one both geoms
-  // were created with. Throws sa::ConfigError for a non-positive stiffness or damping.
+  // were created with; `dynamics` (kept, not owned) describes the peg body's motion for the
+  // reduced solver. Throws sa::ConfigError for a non-positive stiffness or damping, or for
+  // the reduced solver without dynamics.
   PegHoleContacts(dWorldID world, dBodyID peg_body, dGeomID peg_geom, dGeomID hole_geom, PegHoleCollider& collider,
-                  const ContactModel& model);
+                  const ContactModel& model, PegDynamics* dynamics);
 
   // Starts a control tick: clears the per-tick accumulators.
   void begin_tick() noexcept;
-  // Before dWorldStep(h): collide and create this substep's contact joints; returns the count.
+  // Before dWorldStep(h), after the substep's other forces were added: collide, then either
+  // solve the contact forces and add them to the bodies (kReduced) or create this substep's
+  // contact joints (kOdeJoints). Returns the contact count.
   int prepare(double h) noexcept;
-  // After dWorldStep: read the constraint forces, accumulate, destroy the joints.
+  // After dWorldStep: read the constraint forces (kOdeJoints), accumulate, destroy the joints.
   void finish(double h) noexcept;
 
   // Tick results, time-averaged over the substeps since begin_tick() (a torque sensor at
@@ -80,14 +102,38 @@ class PegHoleContacts {
 
   const ContactModel& model() const { return model_; }
   void set_friction(double mu) { model_.friction = mu; }
+  // Reduced solver: solves that hit the iteration cap (their clamped iterate was applied).
+  std::uint64_t unconverged_solves() const { return unconverged_; }
 
  private:
+  // The friction directions of contact i (unit, tangent to its normal).
+  void friction_directions(int i, Eigen::Vector3d& t1, Eigen::Vector3d& t2) const noexcept;
+  void solve_reduced(double h) noexcept;
+
   dWorldID world_;
   dBodyID body_;
   dGeomID peg_, hole_;
   PegHoleCollider& collider_;
   ContactModel model_;
+  PegDynamics* dynamics_;
   JointGroupHandle group_;
+  BoxLcp lcp_;
+  Eigen::Matrix<double, BoxLcp::kMaxRows, PegDynamics::kMaxDofs> J_;  // rows of the LCP in nu
+  PegDynamics::MatrixN M_inv_;
+  PegDynamics::VectorN nu_free_;
+  PegDynamics::PointJacobian G_;
+  std::array<Eigen::Vector3d, kMaxContacts> t1_{}, t2_{};
+  // The last solve's contacts and row states: the warm start of the next (a contact of the
+  // same feature within the collider's merge distance is taken to be the same contact).
+  struct Previous {
+    ContactFeature feature{};
+    Eigen::Vector3d position_O = Eigen::Vector3d::Zero();
+    std::array<BoxLcp::State, 3> states{};
+  };
+  std::array<Previous, kMaxContacts> previous_{};
+  std::array<BoxLcp::State, PegDynamics::kMaxDofs> previous_box_{};
+  int previous_count_ = 0;
+  std::uint64_t unconverged_ = 0;
   std::array<dContactGeom, kMaxContacts> geoms_{};
   std::array<dJointFeedback, kMaxContacts> feedback_{};
   std::array<ContactRecord, kMaxContacts> records_{};

@@ -77,6 +77,7 @@ class FollowerScene {
 
   SceneWorld world_;
   std::unique_ptr<ArmSim> arm_;
+  std::unique_ptr<ArmPegDynamics> arm_dynamics_;
   robot_model::RobotModel model_;
   robot_model::ModelData model_data_;
   Profile bore_;

@@ -4,6 +4,8 @@
 // a carrier mass at the peg's back face (standing in for the hand and the arm's effective
 // mass at the tool); its weight is compensated (gravity off for the body), as a
 // gravity-compensated arm would.
+#include <memory>
+
 #include "sa/sim/ground_truth.hpp"
 #include "sa/sim/scene_world.hpp"
 
@@ -43,6 +45,7 @@ class FreePegScene {
  private:
   SceneWorld world_;
   BodyHandle body_;
+  std::unique_ptr<FreeBodyDynamics> dynamics_;
   Eigen::Isometry3d body_T_P_ = Eigen::Isometry3d::Identity();
   Profile bore_;
   GroundTruth truth_{};

@@ -59,6 +59,7 @@ class SceneWorld {
   dWorldID world() const { return world_.get(); }
   const Task& task() const { return task_; }
   const StepperConfig& stepper() const { return stepper_; }
+  ContactSolver contact_solver() const { return contact_model_.solver; }
   // Physics substeps of the current tick (chosen by begin_tick) and their length (s).
   int tick_substeps() const { return tick_substeps_; }
   double substep() const { return stepper_.control_period / tick_substeps_; }
@@ -68,8 +69,9 @@ class SceneWorld {
   std::uint64_t boosted_ticks() const { return boosted_ticks_; }
 
   // Puts the peg geom on `body` with the peg frame P at body_T_P in the body frame and
-  // creates the contact handling. Call once, before stepping.
-  void attach_peg(dBodyID body, const Eigen::Isometry3d& body_T_P);
+  // creates the contact handling; `dynamics` (owned by the caller, outliving the stepping)
+  // describes the body's motion for the reduced contact solver. Call once, before stepping.
+  void attach_peg(dBodyID body, const Eigen::Isometry3d& body_T_P, PegDynamics* dynamics);
   dGeomID peg_geom() const { return peg_geom_.get(); }
   dGeomID hole_geom() const { return hole_geom_.get(); }
   PegHoleCollider& collider() { return *collider_; }

@@ -1,0 +1,163 @@
+#include "sa/sim/box_lcp.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace sa::sim {
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+}
+
+BoxLcp::BoxLcp() : llt_(kMaxRows) { resize(0); }
+
+void BoxLcp::resize(int n) {
+  n_ = std::clamp(n, 0, kMaxRows);
+  A_.resize(n_, n_);
+  K_.resize(n_, n_);
+  b_.resize(n_);
+  r_.resize(n_);
+  x_.resize(n_);
+  w_.resize(n_);
+  for (int i = 0; i < n_; ++i) {
+    box_lo_[static_cast<size_t>(i)] = -kInf;
+    box_hi_[static_cast<size_t>(i)] = kInf;
+    mu_[static_cast<size_t>(i)] = 0.0;
+    findex_[static_cast<size_t>(i)] = -1;
+    guess_[static_cast<size_t>(i)] = kFree;
+  }
+}
+
+void BoxLcp::set_bounds(int i, double lo, double hi) {
+  box_lo_[static_cast<size_t>(i)] = lo;
+  box_hi_[static_cast<size_t>(i)] = hi;
+  findex_[static_cast<size_t>(i)] = -1;
+}
+
+void BoxLcp::set_friction(int i, int j, double mu) {
+  findex_[static_cast<size_t>(i)] = j;
+  mu_[static_cast<size_t>(i)] = std::max(0.0, mu);
+}
+
+int BoxLcp::broken_rows(bool update_all, int& last) noexcept {
+  const double tol_x = 1e-10 * std::max(1.0, x_.cwiseAbs().maxCoeff());
+  const double tol_w = 1e-10 * std::max(1.0, b_.cwiseAbs().maxCoeff());
+  int count = 0;
+  last = -1;
+  for (int i = 0; i < n_; ++i) {
+    const size_t u = static_cast<size_t>(i);
+    State& s = state_[u];
+    State want = s;
+    if (s == kFree) {
+      if (x_[i] < lo_[u] - tol_x) want = kLo;
+      else if (x_[i] > hi_[u] + tol_x) want = kHi;
+    } else if (hi_[u] > lo_[u]) {
+      // A collapsed box (friction of a normal at zero) holds x_i whatever w_i is.
+      if ((s == kLo && w_[i] < -tol_w) || (s == kHi && w_[i] > tol_w)) want = kFree;
+    }
+    if (want != s) {
+      ++count;
+      last = i;
+      if (update_all) s = want;
+    }
+  }
+  return count;
+}
+
+bool BoxLcp::solve_fixed(int max_iterations, int& iterations) noexcept {
+  for (int i = 0; i < n_; ++i) {
+    const size_t u = static_cast<size_t>(i);
+    if (lo_[u] == hi_[u]) state_[u] = kLo;
+    else if (state_[u] == kLo && !std::isfinite(lo_[u])) state_[u] = kFree;
+    else if (state_[u] == kHi && !std::isfinite(hi_[u])) state_[u] = kFree;
+  }
+  int best = n_ + 1, stall = 0;
+  for (int it = 1; it <= max_iterations; ++it) {
+    ++iterations;
+    // Bound rows at their bounds; the free rows from A_FF x_F = b_F - A_FB x_B (Cholesky).
+    int nf = 0;
+    for (int i = 0; i < n_; ++i) {
+      const size_t u = static_cast<size_t>(i);
+      if (state_[u] == kFree) {
+        free_[static_cast<size_t>(nf++)] = i;
+      } else {
+        x_[i] = state_[u] == kLo ? lo_[u] : hi_[u];
+      }
+    }
+    if (nf > 0) {
+      K_.resize(nf, nf);
+      r_.resize(nf);
+      for (int a = 0; a < nf; ++a) {
+        const int i = free_[static_cast<size_t>(a)];
+        double rhs = b_[i];
+        for (int j = 0; j < n_; ++j) {
+          if (state_[static_cast<size_t>(j)] != kFree) rhs -= A_(i, j) * x_[j];
+        }
+        r_[a] = rhs;
+        for (int c = 0; c <= a; ++c) K_(a, c) = A_(i, free_[static_cast<size_t>(c)]);
+      }
+      llt_.compute(K_);
+      if (llt_.info() != Eigen::Success) return false;
+      llt_.solveInPlace(r_);
+      for (int a = 0; a < nf; ++a) x_[free_[static_cast<size_t>(a)]] = r_[a];
+    }
+    if (!x_.allFinite()) return false;
+    w_.noalias() = A_ * x_;
+    w_ -= b_;
+    int last = -1;
+    const int broken = broken_rows(false, last);
+    if (broken == 0) return true;
+    if (broken < best) {
+      best = broken;
+      stall = 0;
+    } else {
+      ++stall;
+    }
+    if (stall < 3) {
+      broken_rows(true, last);
+    } else {
+      // Murty's rule: move only the last broken row.
+      const size_t u = static_cast<size_t>(last);
+      if (state_[u] != kFree) state_[u] = kFree;
+      else state_[u] = x_[last] < lo_[u] ? kLo : kHi;
+    }
+  }
+  return false;
+}
+
+BoxLcp::Result BoxLcp::solve(int max_iterations) noexcept {
+  Result res;
+  res.converged = true;
+  if (n_ == 0) return res;
+  std::copy(guess_.begin(), guess_.begin() + n_, state_.begin());
+  bool friction = false;
+  for (int i = 0; i < n_; ++i) {
+    const size_t u = static_cast<size_t>(i);
+    const bool f = findex_[u] >= 0;
+    friction |= f;
+    lo_[u] = f ? 0.0 : box_lo_[u];
+    hi_[u] = f ? 0.0 : box_hi_[u];
+  }
+  for (int phase = 0; phase < (friction ? 2 : 1); ++phase) {
+    if (phase == 1) {
+      for (int i = 0; i < n_; ++i) {
+        const size_t u = static_cast<size_t>(i);
+        if (findex_[u] < 0) continue;
+        const double bound = mu_[u] * std::max(0.0, x_[findex_[u]]);
+        lo_[u] = -bound;
+        hi_[u] = bound;
+        state_[u] = guess_[u];
+      }
+    }
+    if (solve_fixed(max_iterations, res.iterations)) continue;
+    // No convergence: the last iterate, clamped.
+    res.converged = false;
+    if (!x_.allFinite()) x_.setZero();
+    for (int i = 0; i < n_; ++i) x_[i] = std::clamp(x_[i], lo_[static_cast<size_t>(i)], hi_[static_cast<size_t>(i)]);
+    w_.noalias() = A_ * x_;
+    w_ -= b_;
+  }
+  return res;
+}
+
+}  // namespace sa::sim
