@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -124,6 +126,109 @@ TEST(FollowerScene, ArmDrivenPushInsertsAnAlignedPegAndRestsOnTheSurfaceWhenOffs
       EXPECT_LT(max_depth, 20e-6);
       EXPECT_TRUE(scene.ground_truth().in_contact);
     }
+  }
+}
+
+
+// An arm-driven push like the test above's, from the tip at start_z above the mouth, with the
+// chosen contact solver; the EE position of every tick and the mean contact force in contact.
+struct PushRun {
+  std::vector<Eigen::Vector3d> ee;
+  double mean_force_z = 0.0, final_depth = 0.0;
+};
+PushRun arm_push(const Task& task, ContactSolver solver, double offset, double start_z, int ticks) {
+  FollowerSceneConfig cfg;
+  cfg.contact.solver = solver;
+  FollowerScene scene(task, cfg);
+  rm::RobotModel model(scene.description());
+  rm::ModelData md;
+  rm::Vector7 q0;
+  const Eigen::Isometry3d start = probe_pose({offset, 0.0}, {0.0, 0.0}, start_z);
+  EXPECT_TRUE(scene.solve_ik(start, rm::panda_ready_q(), q0));
+  scene.set_q(q0);
+  const Eigen::Matrix3d R_OH = task.O_T_H.linear();
+  const Eigen::Isometry3d O_T_cmd = task.O_T_H * start;
+  PushRun run;
+  int in_contact = 0;
+  for (int k = 0; k < ticks; ++k) {
+    const auto& r = scene.robot();
+    model.update(r.q, r.dq, md);
+    const Eigen::Isometry3d& T = md.O_T[8];
+    const rm::Vector6 V = md.J_O * r.dq;
+    const Eigen::Vector3d e = R_OH.transpose() * (O_T_cmd.translation() - T.translation());
+    const Eigen::Vector3d v = R_OH.transpose() * V.head<3>();
+    const double push = 15.0 * std::min(1.0, scene.time() / 0.5);
+    // A lateral preload of 3 N toward +x keeps the peg on the bore wall (wall friction).
+    const Eigen::Vector3d f(20000 * e.x() - 300 * v.x() + 3.0, 20000 * e.y() - 300 * v.y(), -push - 600 * v.z());
+    rm::Vector6 F;
+    F << R_OH * f, 50.0 * rm::rotation_error(O_T_cmd.linear(), T.linear()) - 2.0 * V.tail<3>();
+    scene.tick(md.J_O.transpose() * F + md.c + md.g - 2.0 * r.dq);
+    run.ee.push_back(scene.robot().O_T_EE.translation());
+    if (scene.ground_truth().in_contact) {
+      run.mean_force_z += (R_OH.transpose() * scene.ground_truth().contact_force_O).z();
+      ++in_contact;
+    }
+  }
+  run.mean_force_z /= std::max(1, in_contact);
+  run.final_depth = scene.ground_truth().insertion_depth;
+  return run;
+}
+
+// The reduced solver (contact rows in joint space) against ODE's contact joints solved with
+// the hinges: the same contact model, so the same motion up to the integrators' round-off and
+// the model-vs-ODE difference of M and c + g.
+TEST(FollowerScene, ReducedContactSolverFollowsOdesContactJoints) {
+  const Task task = load_task("C");
+  // Inside the bore (slides down the wall it is pressed on), and 1 mm off (rests on the top).
+  for (const auto& [offset, start_z] : {std::pair{0.0, -1e-3}, std::pair{1e-3, 1e-3}}) {
+    const int ticks = 1500;
+    const PushRun ode = arm_push(task, ContactSolver::kOdeJoints, offset, start_z, ticks);
+    const PushRun reduced = arm_push(task, ContactSolver::kReduced, offset, start_z, ticks);
+    double max_diff = 0.0;
+    for (int k = 0; k < ticks; ++k) {
+      max_diff = std::max(max_diff, (ode.ee[static_cast<size_t>(k)] - reduced.ee[static_cast<size_t>(k)]).norm());
+    }
+    std::printf("offset %.2f mm: EE paths differ by at most %.3f um over %.1f s; depth %.4f / %.4f mm; "
+                "mean axial contact force %.3f / %.3f N (ode / reduced)\n",
+                offset * 1e3, max_diff * 1e6, ticks * 1e-3, ode.final_depth * 1e3, reduced.final_depth * 1e3,
+                ode.mean_force_z, reduced.mean_force_z);
+    EXPECT_LT(max_diff, 1e-6);
+    EXPECT_NEAR(reduced.mean_force_z, ode.mean_force_z, 0.01 * std::abs(ode.mean_force_z) + 1e-3);
+  }
+}
+
+// Joint Coulomb friction: an ODE hinge motor (kOdeJoints) or a box row of the reduced solver.
+// Gravity-compensated, joint 4 pushed below and above its Coulomb level: it sticks, then
+// accelerates at (tau - f_c) / M_44-like rates, the same under both.
+TEST(FollowerScene, JointCoulombFrictionIsTheSameUnderBothSolvers) {
+  const Task task = load_task("C");
+  const JointFriction friction = panda_friction();
+  for (const double extra : {0.5 * friction.coulomb[3], 3.0 * friction.coulomb[3]}) {
+    std::vector<rm::Vector7> q_end;
+    for (const ContactSolver solver : {ContactSolver::kOdeJoints, ContactSolver::kReduced}) {
+      FollowerSceneConfig cfg;
+      cfg.contact.solver = solver;
+      cfg.joint_friction = friction;
+      FollowerScene scene(task, cfg);
+      rm::RobotModel model(scene.description());
+      rm::ModelData md;
+      for (int k = 0; k < 300; ++k) {
+        model.gravity(scene.robot().q, md);
+        rm::Vector7 tau = md.g;
+        tau[3] += extra;
+        scene.tick(tau);
+      }
+      q_end.push_back(scene.robot().q);
+    }
+    const rm::Vector7 moved = q_end[0] - rm::panda_ready_q();
+    std::printf("joint 4 pushed %.3f Nm over its %.3f Nm friction: moved %.3e rad (ode), solvers differ by %.3e rad\n",
+                extra - friction.coulomb[3], friction.coulomb[3], moved[3], (q_end[0] - q_end[1]).cwiseAbs().maxCoeff());
+    if (extra < friction.coulomb[3]) {
+      EXPECT_LT(moved.cwiseAbs().maxCoeff(), 1e-6);
+    } else {
+      EXPECT_GT(std::abs(moved[3]), 1e-3);
+    }
+    EXPECT_LT((q_end[0] - q_end[1]).cwiseAbs().maxCoeff(), 1e-6);
   }
 }
 
