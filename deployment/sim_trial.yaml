@@ -18,6 +18,7 @@ vars:
   trace_file: ""
   force_limit_n: "80"
   contact_substeps: "1"    # follower physics substeps per 1 ms tick in contact (sim/physics/README.md)
+  contact_solver: reduced  # reduced (contact LCP in the arm's joint space) | ode (ODE contact joints)
   recording: "false"       # true: add the stereo camera relay and the logger (sa trial/demo --record)
   record: ""               # the .mcap file the logger writes; episodes.h5 comes from `sa export`
   camera_width: "640"
@@ -28,7 +29,7 @@ processes:
     components:
       - type: follower_sim
         params: {task: "${task}", start: {offset_mm: [-30, 40, 60]}, sensing: {seed: "${seed}"},
-                 stepper: {contact_substeps: "${contact_substeps}"}}
+                 stepper: {contact_substeps: "${contact_substeps}"}, contact_solver: "${contact_solver}"}
   - name: leader_sim
     restart: on-failure
     components:

@@ -54,6 +54,7 @@ SimBenchmarkCase run_case(const char* name, FollowerScene& scene, int ticks, Con
   rm::Vector7 tau;
   // The thread's CPU clock is a system call of ~2 us on a VM: read once around the loop; the
   // controller's share is taken off with the (vDSO, ~30 ns) monotonic clock.
+  const auto unconverged0 = scene.world().contacts().unconverged_solves();
   const double cpu0 = thread_cpu_seconds();
   for (int k = 0; k < ticks; ++k) {
     const auto t0 = Clock::now();
@@ -78,6 +79,7 @@ SimBenchmarkCase run_case(const char* name, FollowerScene& scene, int ticks, Con
     }
   }
   const double cpu_s = thread_cpu_seconds() - cpu0;
+  c.unconverged_solves = static_cast<long>(scene.world().contacts().unconverged_solves() - unconverged0);
   double sum = 0.0;
   for (double x : tick_us) sum += x;
   c.ticks = ticks;

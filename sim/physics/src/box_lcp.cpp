@@ -71,6 +71,33 @@ bool BoxLcp::solve_fixed(int max_iterations, int& iterations) noexcept {
     else if (state_[u] == kLo && !std::isfinite(lo_[u])) state_[u] = kFree;
     else if (state_[u] == kHi && !std::isfinite(hi_[u])) state_[u] = kFree;
   }
+  if (pivot(max_iterations, iterations)) return true;
+  // Nearly redundant contacts (A close to singular) can make the pivoting cycle in floating
+  // point. Projected Gauss-Seidel converges for any positive definite A: run it from the
+  // clamped iterate, take the states it settles in, and pivot again from there.
+  if (!x_.allFinite()) x_.setZero();
+  for (int i = 0; i < n_; ++i) x_[i] = std::clamp(x_[i], lo_[static_cast<size_t>(i)], hi_[static_cast<size_t>(i)]);
+  for (int sweep = 0; sweep < 500; ++sweep) {
+    double change = 0.0;
+    for (int i = 0; i < n_; ++i) {
+      const size_t u = static_cast<size_t>(i);
+      const double xi = std::clamp(x_[i] - (A_.row(i).dot(x_) - b_[i]) / A_(i, i), lo_[u], hi_[u]);
+      change = std::max(change, std::abs(xi - x_[i]));
+      x_[i] = xi;
+    }
+    if (change <= 1e-12 * std::max(1.0, x_.cwiseAbs().maxCoeff())) break;
+  }
+  const double tol = 1e-9 * std::max(1.0, x_.cwiseAbs().maxCoeff());
+  for (int i = 0; i < n_; ++i) {
+    const size_t u = static_cast<size_t>(i);
+    state_[u] = x_[i] <= lo_[u] + tol ? kLo : x_[i] >= hi_[u] - tol ? kHi : kFree;
+  }
+  if (pivot(max_iterations, iterations)) return true;
+  // Still not: the Gauss-Seidel solution stands (clamped, as the caller does).
+  return false;
+}
+
+bool BoxLcp::pivot(int max_iterations, int& iterations) noexcept {
   int best = n_ + 1, stall = 0;
   for (int it = 1; it <= max_iterations; ++it) {
     ++iterations;

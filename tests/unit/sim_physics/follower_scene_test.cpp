@@ -170,6 +170,7 @@ PushRun arm_push(const Task& task, ContactSolver solver, double offset, double s
     }
   }
   run.mean_force_z /= std::max(1, in_contact);
+  EXPECT_EQ(scene.world().contacts().unconverged_solves(), 0u);
   run.final_depth = scene.ground_truth().insertion_depth;
   return run;
 }

@@ -32,11 +32,11 @@ std::string case_json(const sim::SimBenchmarkCase& c) {
       "\"real_time_factor\": {:.1f}, \"mean_substeps\": {:.3f}, "
       "\"controller_us_per_tick\": {:.2f}, \"real_time_factor_with_controller\": {:.1f}, \"mean_contacts\": {:.2f}, "
       "\"contact_tick_fraction\": {:.3f}, \"final_depth_mm\": {:.3f}, \"max_penetration_um\": {:.3f}, "
-      "\"max_radial_penetration_um\": {:.3f}, \"diverged\": {}}}",
+      "\"max_radial_penetration_um\": {:.3f}, \"unconverged_contact_solves\": {}, \"diverged\": {}}}",
       c.ticks, c.us_per_tick, c.wall_us_per_tick, c.us_per_tick_p99, c.real_time_factor, c.mean_substeps,
       c.controller_us_per_tick,
       c.real_time_factor_with_controller, c.mean_contacts, c.contact_tick_fraction, c.final_depth * 1e3,
-      c.max_penetration * 1e6, c.max_radial_penetration * 1e6, c.diverged ? "true" : "false");
+      c.max_penetration * 1e6, c.max_radial_penetration * 1e6, c.unconverged_solves, c.diverged ? "true" : "false");
 }
 
 void run(const BenchSimArgs& a) {

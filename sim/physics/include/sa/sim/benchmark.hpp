@@ -41,6 +41,7 @@ struct SimBenchmarkCase {
   double max_penetration = 0.0;      // m, geometric, any feature
   double max_radial_penetration = 0.0;  // m, bore wall / peg side contacts
   bool diverged = false;             // stopped: a joint rate exceeded 50 rad/s (unstable solver)
+  long unconverged_solves = 0;       // reduced contact solver: LCP solves that hit the iteration cap
 };
 
 // The anchor measured in the same run (SPEC §9's reference point): the bare ODE arm (the same

@@ -15,8 +15,10 @@
 // (Judice & Pires): each iteration solves the linear system the states imply (bound rows
 // x_i = bound, free rows w_i = 0: a Cholesky solve of A's free block), then moves every row
 // whose solution breaks its state's condition. If the count of broken rows does not fall for
-// a few iterations, only the last broken row moves (Murty's rule, finite). The result is
-// exact to round-off.
+// a few iterations, only the last broken row moves (Murty's rule). The result is exact to
+// round-off. Nearly redundant rows can still make the pivoting cycle in floating point; then
+// projected Gauss-Seidel (convergent for positive definite A) finds the states and the
+// pivoting restarts from them.
 // Allocation-free: storage for kMaxRows is part of the object.
 #include <array>
 #include <cstdint>
@@ -65,6 +67,8 @@ class BoxLcp {
  private:
   // One phase with the bounds in lo_/hi_ (the box rows' working bounds).
   bool solve_fixed(int max_iterations, int& iterations) noexcept;
+  // Block principal pivoting from the current states.
+  bool pivot(int max_iterations, int& iterations) noexcept;
   // Rows whose solution breaks their state's condition; with update, moves them.
   int broken_rows(bool update_all, int& last) noexcept;
 
