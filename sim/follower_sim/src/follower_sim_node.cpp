@@ -78,9 +78,10 @@ class FollowerSimNode final : public runtime::Component {
     sa_msg_TaskDescription t{};
     fill_task(task, t);
     task_out_.publish(t, ctx.clock().now_ns());
-    ctx.log().info("task {} ({}), {} substeps of {} per tick, start {:.0f},{:.0f},{:.0f} mm above the hole", task.name,
-                   task.description, sc.stepper.substeps, type == "step" ? "dWorldStep" : "dWorldQuickStep",
-                   1e3 * start.offset_H.x(), 1e3 * start.offset_H.y(), 1e3 * start.offset_H.z());
+    ctx.log().info("task {} ({}), {} substeps of {} per tick, {} contacts, start {:.0f},{:.0f},{:.0f} mm above the hole",
+                   task.name, task.description, sc.stepper.substeps, type == "step" ? "dWorldStep" : "dWorldQuickStep",
+                   sim::to_string(sc.contact.solver), 1e3 * start.offset_H.x(), 1e3 * start.offset_H.y(),
+                   1e3 * start.offset_H.z());
   }
 
   void step(const runtime::TickInfo& t) noexcept override {

@@ -1,4 +1,5 @@
-// `sa bench sim --task T [--duration S] [--substeps N | --contact-substeps M] [--solver step|quickstep] [--json]`
+// `sa bench sim --task T [--duration S] [--substeps N | --contact-substeps M] [--solver step|quickstep]
+//                [--contacts reduced|ode] [--json]`
 #include "sa/tools/bench_sim.hpp"
 
 #include <algorithm>
@@ -68,14 +69,15 @@ void run(const BenchSimArgs& a) {
                 "\"anchor\": {\"what\": \"bare ODE arm + %d contact joints, one step per tick\", "
                 "\"dWorldStep_us_per_tick\": %.2f, \"dWorldQuickStep_us_per_tick\": %.2f}, "
                 "\"insertion_over_anchor\": %.2f}\n",
-                r.task.c_str(), r.solver.c_str(), a.contacts.c_str(), r.substeps, st.contact_substeps, st.max_substeps,
+                r.task.c_str(), r.solver.c_str(), std::string(sim::to_string(o.scene.contact.solver)).c_str(), r.substeps, st.contact_substeps, st.max_substeps,
                 1e3 * st.control_period, case_json(r.free_motion).c_str(), case_json(r.insertion).c_str(), r.anchor.contacts,
                 r.anchor.step_us_per_tick, r.anchor.quickstep_us_per_tick,
                 r.insertion.us_per_tick / r.anchor.step_us_per_tick);
   } else {
-    std::printf("follower simulator, task %s, %s, substeps per 1 ms tick: %d free, %d in contact, up to %d at impacts; "
-                "%.1f s per case\n",
-                r.task.c_str(), r.solver.c_str(), r.substeps, st.contact_substeps, st.max_substeps, o.duration);
+    std::printf("follower simulator, task %s, %s, %s contacts, substeps per 1 ms tick: %d free, %d in contact, up to %d "
+                "at impacts; %.1f s per case\n",
+                r.task.c_str(), r.solver.c_str(), std::string(sim::to_string(o.scene.contact.solver)).c_str(), r.substeps,
+                st.contact_substeps, st.max_substeps, o.duration);
     for (const auto* c : {&r.free_motion, &r.insertion}) {
       std::printf("  %-12s %7.1f us/tick CPU (wall %.1f, p99 %.1f)  %6.1fx real time, %.2f substeps/tick | "
                   "+ controller %5.1f us -> %6.1fx | contacts %.2f in %3.0f%% of ticks, depth %.2f mm, "
