@@ -140,6 +140,7 @@ void PegHoleContacts::solve_reduced(double h) noexcept {
   lcp_.resize(rows);
   BoxLcp::Vector& b = lcp_.b();
   auto J = J_.topLeftCorner(rows, n);
+  const double merge2 = model_.collider.min_separation * model_.collider.min_separation;
   for (int i = 0; i < count_; ++i) {
     const ContactRecord& r = records_[static_cast<size_t>(i)];
     dynamics_->point_jacobian(r.position_O, G_);
@@ -152,7 +153,6 @@ void PegHoleContacts::solve_reduced(double h) noexcept {
     lcp_.set_bounds(k, 0.0, std::numeric_limits<double>::infinity());
     lcp_.set_friction(k + 1, k, model_.friction);
     lcp_.set_friction(k + 2, k, model_.friction);
-    const double merge2 = model_.collider.min_separation * model_.collider.min_separation;
     for (int p = 0; p < previous_count_; ++p) {
       const Previous& q = previous_[static_cast<size_t>(p)];
       if (q.feature != r.point.feature || (q.position_O - r.position_O).squaredNorm() > merge2) continue;

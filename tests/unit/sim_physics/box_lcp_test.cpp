@@ -90,6 +90,20 @@ std::vector<Eigen::VectorXd> brute_force(const Problem& p) {
   return solutions;
 }
 
+// The normal rows (every third, from 0) of a contact problem alone: ODE's first pass.
+Problem normal_rows(const Eigen::MatrixXd& A, const Eigen::VectorXd& b, int contacts) {
+  Problem p;
+  p.A = Eigen::MatrixXd(contacts, contacts);
+  p.b.resize(contacts);
+  p.lo = Eigen::VectorXd::Zero(contacts);
+  p.hi = Eigen::VectorXd::Constant(contacts, kInf);
+  for (int c = 0; c < contacts; ++c) {
+    p.b[c] = b[3 * c];
+    for (int d = 0; d < contacts; ++d) p.A(c, d) = A(3 * c, 3 * d);
+  }
+  return p;
+}
+
 void load(BoxLcp& lcp, const Problem& p) {
   const int n = static_cast<int>(p.b.size());
   lcp.resize(n);
@@ -182,16 +196,7 @@ TEST(BoxLcp, FrictionBoundsComeFromTheFrictionlessNormalForces) {
     for (int i = 0; i < n; ++i) p.b[i] = N(rng) + (i % 3 == 0 ? 1.0 : 0.0);
     const double mu = 0.3;
     // Reference, phase 1: the normal rows alone (friction held at zero).
-    Problem normals;
-    normals.A = Eigen::MatrixXd(contacts, contacts);
-    normals.b.resize(contacts);
-    normals.lo = Eigen::VectorXd::Zero(contacts);
-    normals.hi = Eigen::VectorXd::Constant(contacts, kInf);
-    for (int a = 0; a < contacts; ++a) {
-      normals.b[a] = p.b[3 * a];
-      for (int c = 0; c < contacts; ++c) normals.A(a, c) = p.A(3 * a, 3 * c);
-    }
-    const auto n_ref = brute_force(normals);
+    const auto n_ref = brute_force(normal_rows(p.A, p.b, contacts));
     ASSERT_EQ(n_ref.size(), 1u);
     // Phase 2: every row, the friction boxes fixed.
     p.lo.resize(n);
@@ -263,19 +268,12 @@ TEST(BoxLcp, NearlyRedundantContactsStillSolve) {
   const Eigen::VectorXd x = lcp.x();
   const Eigen::VectorXd w = lcp.w();
   // The friction boxes: mu times the frictionless normal forces (enumerated).
-  Problem normals;
-  normals.A = Eigen::MatrixXd(5, 5);
-  normals.b.resize(5);
-  normals.lo = Eigen::VectorXd::Zero(5);
-  normals.hi = Eigen::VectorXd::Constant(5, kInf);
-  for (int c = 0; c < 5; ++c) {
-    normals.b[c] = b[3 * c];
-    for (int d = 0; d < 5; ++d) normals.A(c, d) = a[3 * c * n + 3 * d];
-  }
-  const auto n_ref = brute_force(normals);
+  const Eigen::Map<const Eigen::Matrix<double, n, n, Eigen::RowMajor>> A(a);
+  const Eigen::Map<const Eigen::VectorXd> b_map(b, n);
+  const auto n_ref = brute_force(normal_rows(A, b_map, 5));
   ASSERT_EQ(n_ref.size(), 1u);
   const double tol_x = 1e-9 * x.cwiseAbs().maxCoeff();
-  const double tol_w = 1e-9 * Eigen::Map<const Eigen::VectorXd>(b, n).cwiseAbs().maxCoeff();
+  const double tol_w = 1e-9 * b_map.cwiseAbs().maxCoeff();
   for (int i = 0; i < n; ++i) {
     const bool normal = i % 3 == 0;
     const double lo = normal ? 0.0 : -mu * n_ref[0][i / 3];

@@ -3,6 +3,7 @@
 // insertion.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <string>
 #include <utility>
@@ -88,55 +89,18 @@ TEST(FollowerScene, TrueExternalTorqueBalancesTheCommandAtRest) {
   EXPECT_LT((g.contact_force_O - r.F_ext_O.head<3>()).norm(), 1e-9);
 }
 
-// The arm inserts the peg through a Cartesian impedance (model J, g, c; 20 kN/m lateral,
-// 50 Nm/rad) pushing 15 N (ramped over 0.5 s so that the arm's inertial coupling does not
-// throw the tip off the 35 um gap of task C before it enters).
-TEST(FollowerScene, ArmDrivenPushInsertsAnAlignedPegAndRestsOnTheSurfaceWhenOffset) {
-  const Task task = load_task("C");
-  for (const double offset : {0.02e-3, 1.0e-3}) {
-    FollowerScene scene(task);
-    rm::RobotModel model(scene.description());
-    rm::ModelData md;
-    rm::Vector7 q0;
-    const Eigen::Isometry3d start = probe_pose({offset, 0.0}, {0.0, 0.0}, 1e-3);
-    ASSERT_TRUE(scene.solve_ik(start, rm::panda_ready_q(), q0));
-    scene.set_q(q0);
-    const Eigen::Matrix3d R_OH = task.O_T_H.linear();
-    const Eigen::Isometry3d O_T_cmd = task.O_T_H * start;
-    double max_depth = -1.0;
-    for (int k = 0; k < 3000; ++k) {
-      const auto& r = scene.robot();
-      model.update(r.q, r.dq, md);
-      const Eigen::Isometry3d& T = md.O_T[8];
-      const rm::Vector6 V = md.J_O * r.dq;
-      const Eigen::Vector3d e = R_OH.transpose() * (O_T_cmd.translation() - T.translation());
-      const Eigen::Vector3d v = R_OH.transpose() * V.head<3>();
-      const double push = 15.0 * std::min(1.0, scene.time() / 0.5);
-      const Eigen::Vector3d f(20000 * e.x() - 300 * v.x(), 20000 * e.y() - 300 * v.y(), -push - 600 * v.z());
-      rm::Vector6 F;
-      F << R_OH * f, 50.0 * rm::rotation_error(O_T_cmd.linear(), T.linear()) - 2.0 * V.tail<3>();
-      scene.tick(md.J_O.transpose() * F + md.c + md.g - 2.0 * r.dq);
-      max_depth = std::max(max_depth, scene.ground_truth().insertion_depth);
-    }
-    if (offset < task.radial_clearance()) {
-      EXPECT_GE(max_depth, task.success_depth);
-      EXPECT_TRUE(scene.ground_truth().inserted);
-    } else {
-      EXPECT_LE(scene.ground_truth().insertion_depth, 0.0);
-      EXPECT_LT(max_depth, 20e-6);
-      EXPECT_TRUE(scene.ground_truth().in_contact);
-    }
-  }
-}
-
-
-// An arm-driven push like the test above's, from the tip at start_z above the mouth, with the
-// chosen contact solver; the EE position of every tick and the mean contact force in contact.
+// The arm pushes the peg through a Cartesian impedance (model J, g, c; 20 kN/m lateral,
+// 50 Nm/rad) with 15 N, ramped over 0.5 s so that the arm's inertial coupling does not throw
+// the tip off the 35 um gap of task C before it enters, from the tip at start_z above the
+// mouth, offset along x_H, with a lateral preload toward +x_H, under the chosen contact
+// solver. Records the EE position of every tick and the mean axial contact force in contact.
 struct PushRun {
   std::vector<Eigen::Vector3d> ee;
-  double mean_force_z = 0.0, final_depth = 0.0;
+  double mean_force_z = 0.0, final_depth = 0.0, max_depth = -1.0;
+  bool inserted = false, in_contact = false;
+  std::uint64_t unconverged_solves = 0;
 };
-PushRun arm_push(const Task& task, ContactSolver solver, double offset, double start_z, int ticks) {
+PushRun arm_push(const Task& task, ContactSolver solver, double offset, double start_z, double preload, int ticks) {
   FollowerSceneConfig cfg;
   cfg.contact.solver = solver;
   FollowerScene scene(task, cfg);
@@ -158,21 +122,38 @@ PushRun arm_push(const Task& task, ContactSolver solver, double offset, double s
     const Eigen::Vector3d e = R_OH.transpose() * (O_T_cmd.translation() - T.translation());
     const Eigen::Vector3d v = R_OH.transpose() * V.head<3>();
     const double push = 15.0 * std::min(1.0, scene.time() / 0.5);
-    // A lateral preload of 3 N toward +x keeps the peg on the bore wall (wall friction).
-    const Eigen::Vector3d f(20000 * e.x() - 300 * v.x() + 3.0, 20000 * e.y() - 300 * v.y(), -push - 600 * v.z());
+    const Eigen::Vector3d f(20000 * e.x() - 300 * v.x() + preload, 20000 * e.y() - 300 * v.y(), -push - 600 * v.z());
     rm::Vector6 F;
     F << R_OH * f, 50.0 * rm::rotation_error(O_T_cmd.linear(), T.linear()) - 2.0 * V.tail<3>();
     scene.tick(md.J_O.transpose() * F + md.c + md.g - 2.0 * r.dq);
     run.ee.push_back(scene.robot().O_T_EE.translation());
+    run.max_depth = std::max(run.max_depth, scene.ground_truth().insertion_depth);
     if (scene.ground_truth().in_contact) {
       run.mean_force_z += (R_OH.transpose() * scene.ground_truth().contact_force_O).z();
       ++in_contact;
     }
   }
   run.mean_force_z /= std::max(1, in_contact);
-  EXPECT_EQ(scene.world().contacts().unconverged_solves(), 0u);
+  run.unconverged_solves = scene.world().contacts().unconverged_solves();
   run.final_depth = scene.ground_truth().insertion_depth;
+  run.inserted = scene.ground_truth().inserted;
+  run.in_contact = scene.ground_truth().in_contact;
   return run;
+}
+
+TEST(FollowerScene, ArmDrivenPushInsertsAnAlignedPegAndRestsOnTheSurfaceWhenOffset) {
+  const Task task = load_task("C");
+  for (const double offset : {0.02e-3, 1.0e-3}) {
+    const PushRun run = arm_push(task, ContactSolver::kReduced, offset, 1e-3, 0.0, 3000);
+    if (offset < task.radial_clearance()) {
+      EXPECT_GE(run.max_depth, task.success_depth);
+      EXPECT_TRUE(run.inserted);
+    } else {
+      EXPECT_LE(run.final_depth, 0.0);
+      EXPECT_LT(run.max_depth, 20e-6);
+      EXPECT_TRUE(run.in_contact);
+    }
+  }
 }
 
 // The reduced solver (contact rows in joint space) against ODE's contact joints solved with
@@ -183,8 +164,10 @@ TEST(FollowerScene, ReducedContactSolverFollowsOdesContactJoints) {
   // Inside the bore (slides down the wall it is pressed on), and 1 mm off (rests on the top).
   for (const auto& [offset, start_z] : {std::pair{0.0, -1e-3}, std::pair{1e-3, 1e-3}}) {
     const int ticks = 1500;
-    const PushRun ode = arm_push(task, ContactSolver::kOdeJoints, offset, start_z, ticks);
-    const PushRun reduced = arm_push(task, ContactSolver::kReduced, offset, start_z, ticks);
+    // A lateral preload of 3 N toward +x keeps the peg on the bore wall (wall friction).
+    const PushRun ode = arm_push(task, ContactSolver::kOdeJoints, offset, start_z, 3.0, ticks);
+    const PushRun reduced = arm_push(task, ContactSolver::kReduced, offset, start_z, 3.0, ticks);
+    EXPECT_EQ(reduced.unconverged_solves, 0u);
     double max_diff = 0.0;
     for (int k = 0; k < ticks; ++k) {
       max_diff = std::max(max_diff, (ode.ee[static_cast<size_t>(k)] - reduced.ee[static_cast<size_t>(k)]).norm());

@@ -39,7 +39,6 @@ class BoxLcp {
   // Sets up a problem of n rows (0 <= n <= kMaxRows); then fill A(), b() and the bounds.
   // Rows default to lo = -inf, hi = +inf, findex = -1, mu = 0.
   void resize(int n);
-  int rows() const { return n_; }
   Matrix& A() { return A_; }
   Vector& b() { return b_; }
   // Fixed bounds (ignored for a friction row) ...
