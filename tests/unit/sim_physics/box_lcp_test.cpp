@@ -164,7 +164,9 @@ TEST(BoxLcp, PointMassOnAPlaneSticksBelowMuNAndSlidesAtMuN) {
     EXPECT_NEAR(lcp.x()[1], expected, 1e-12) << "push " << push;
     EXPECT_NEAR(lcp.x()[2], 0.0, 1e-12);
     // Sliding: the tangential residual w points with the push (the mass accelerates).
-    if (std::abs(push) > mu * load_n) EXPECT_GT(lcp.w()[1] * -push, 0.0);
+    if (std::abs(push) > mu * load_n) {
+      EXPECT_GT(lcp.w()[1] * -push, 0.0);
+    }
   }
   // Pulled off the plane: no normal force, so no friction either.
   lcp.resize(3);
@@ -280,9 +282,15 @@ TEST(BoxLcp, NearlyRedundantContactsStillSolve) {
     const double hi = normal ? kInf : mu * n_ref[0][i / 3];
     EXPECT_GE(x[i], lo - tol_x) << "row " << i;
     EXPECT_LE(x[i], hi + tol_x) << "row " << i;
-    if (x[i] > lo + tol_x && x[i] < hi - tol_x) EXPECT_NEAR(w[i], 0.0, tol_w) << "row " << i << " is free";
-    if (x[i] <= lo + tol_x && hi > lo) EXPECT_GE(w[i], -tol_w) << "row " << i << " at its lower bound";
-    if (x[i] >= hi - tol_x && hi > lo) EXPECT_LE(w[i], tol_w) << "row " << i << " at its upper bound";
+    if (x[i] > lo + tol_x && x[i] < hi - tol_x) {
+      EXPECT_NEAR(w[i], 0.0, tol_w) << "row " << i << " is free";
+    }
+    if (x[i] <= lo + tol_x && hi > lo) {
+      EXPECT_GE(w[i], -tol_w) << "row " << i << " at its lower bound";
+    }
+    if (x[i] >= hi - tol_x && hi > lo) {
+      EXPECT_LE(w[i], tol_w) << "row " << i << " at its upper bound";
+    }
   }
   std::printf("15-row nearly redundant contact set: %d pivoting iterations, converged %d\n", r.iterations, r.converged);
 }
