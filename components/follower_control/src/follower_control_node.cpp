@@ -64,6 +64,7 @@ class FollowerControlNode final : public runtime::Component {
     in.q = state_.q;
     in.dq = state_.dq;
     in.f_ext = state_.F_ext_K;
+    in.arm_braked = state_.brakes_engaged;
     sa_msg_JointState leader{};
     if (leader_in_.take_latest(leader) > 0) link_.push(leader, t.now_ns);
     if (link_.pop_due(t.now_ns, leader)) {
@@ -144,6 +145,9 @@ class FollowerControlNode final : public runtime::Component {
       event("stale_input", "topic=sa/leader/joint_state action=hold", 0.0, now);
     } else if (after == FollowerState::catching_up && before == FollowerState::holding) {
       event("input_resumed", "topic=sa/leader/joint_state action=catch_up", 0.0, now);
+    } else if (after == FollowerState::braked && before != FollowerState::braked && before != FollowerState::waiting) {
+      // Brakes closed under control: the arm stopped receiving our commands.
+      event("arm_braked", "topic=sa/follower/robot_state action=follow_measured_position", 0.0, now);
     }
     if (out_.input_rejected && controller_->rejected_inputs() == 1) {
       // Warn once, then count (status counter rejected_inputs).

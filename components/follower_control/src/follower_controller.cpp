@@ -14,6 +14,7 @@ const char* to_string(FollowerState s) {
     case FollowerState::tracking: return "tracking";
     case FollowerState::holding: return "holding";
     case FollowerState::catching_up: return "catching_up";
+    case FollowerState::braked: return "braked";
     case FollowerState::safety_stop: return "safety_stop";
   }
   return "?";
@@ -98,15 +99,21 @@ void FollowerController::step(const FollowerInput& in, FollowerOutput& out) noex
       dq_d.setZero();
       break;
     default:
-      if (!fresh) {
+      if (in.arm_braked) {
+        // Our torques do not reach the joints: follow the measured position (tau = g + c),
+        // and rejoin the leader from wherever the brakes released the arm.
+        state_ = FollowerState::braked;
+        q_hold_ = in.q;
+        q_d = in.q;
+        dq_d.setZero();
+      } else if (!fresh) {
         if (state_ == FollowerState::tracking || state_ == FollowerState::catching_up) ++stale_events_;
-        if (state_ != FollowerState::holding && state_ != FollowerState::waiting) q_hold_ = in.q;
-        if (state_ == FollowerState::waiting) q_hold_ = in.q;
+        if (state_ != FollowerState::holding) q_hold_ = in.q;
         state_ = have_leader_ ? FollowerState::holding : FollowerState::waiting;
         q_d = q_hold_;
         dq_d.setZero();
       } else {
-        if (state_ == FollowerState::holding || state_ == FollowerState::waiting) {
+        if (state_ == FollowerState::holding || state_ == FollowerState::waiting || state_ == FollowerState::braked) {
           // Rejoin the leader from where we hold, rate-limited: no jump.
           state_ = FollowerState::catching_up;
           q_setpoint_ = q_hold_;
@@ -156,7 +163,8 @@ void FollowerController::step(const FollowerInput& in, FollowerOutput& out) noex
       break;
     }
   }
-  if (state_ == FollowerState::safety_stop) out.tau_feedback.setZero();
+  // Stopped or braked, f_ext is not the result of tracking the leader: no force for the hand.
+  if (state_ == FollowerState::safety_stop || state_ == FollowerState::braked) out.tau_feedback.setZero();
   last_feedback_ = out.tau_feedback;
 
   out.q_d = q_d;

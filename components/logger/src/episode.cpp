@@ -61,7 +61,7 @@ bool command_targets_logger(std::string_view target, std::string_view name) noex
 
 bool is_health_event(std::string_view kind) noexcept {
   return kind == "stale_input" || kind == "safety_stop" || kind == "input_rejected" || kind == "feedback_lost" ||
-         kind.find("watchdog") != std::string_view::npos;
+         kind == "arm_braked" || kind.find("watchdog") != std::string_view::npos;
 }
 
 namespace {

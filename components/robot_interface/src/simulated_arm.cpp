@@ -40,6 +40,7 @@ class SimulatedArm final : public RobotInterface {
     out.tau_J = Eigen::Map<const Vector7>(s.tau_J);
     out.tau_ext = Eigen::Map<const Vector7>(s.tau_ext);
     out.F_ext_K = Eigen::Map<const Vector6>(s.F_ext_K);
+    out.brakes_engaged = s.brakes_engaged;
     return true;
   }
 

@@ -96,9 +96,9 @@ class FollowerSimNode final : public runtime::Component {
         ++rejected_;
       }
     }
-    const bool braked = brakes_->update(commanded);
+    braked_ = brakes_->update(commanded);
     if (brakes_->take_just_engaged()) q_brake_ = scene_->robot().q;
-    if (!braked) {
+    if (!braked_) {
       scene_->tick(tau_);
     } else {
       // Brakes: the start configuration until a controller commands, then wherever the
@@ -130,6 +130,7 @@ class FollowerSimNode final : public runtime::Component {
     Eigen::Map<Vector7>(s.tau_J) = sensed_.tau_J;
     Eigen::Map<Vector7>(s.tau_ext) = sensed_.tau_ext;
     Eigen::Map<Vector6>(s.F_ext_K) = sensed_.F_ext_K;
+    s.brakes_engaged = braked_;
     state_out_.publish(s, now);
 
     const sim::GroundTruth& g = scene_->ground_truth();
@@ -158,6 +159,7 @@ class FollowerSimNode final : public runtime::Component {
   Vector7 tau_ = Vector7::Zero();
   Vector7 q_brake_ = Vector7::Zero();
   std::unique_ptr<sim::Brakes> brakes_;
+  bool braked_ = true;
   uint64_t ticks_ = 0, rejected_ = 0;
   dds::Reader<sa_msg_JointTorque> command_in_;
   dds::Writer<sa_msg_RobotState> state_out_;

@@ -82,6 +82,7 @@ class LeaderSimNode final : public runtime::Component {
     Eigen::Map<Vector7>(s.tau_J) = sensed_.tau_J;
     Eigen::Map<Vector7>(s.tau_ext) = sensed_.tau_ext;
     Eigen::Map<Vector6>(s.F_ext_K) = sensed_.F_ext_K;
+    s.brakes_engaged = braked;
     state_out_.publish(s, t.now_ns);
   }
 

@@ -173,11 +173,15 @@ TEST(TwoHostRestart, FollowerControlKilledRestartsAndTheLeaderZeroesItsFeedback)
   // is away or catching up (catch-up setpoint speed 0.5 rad/s; a jump to a distant
   // setpoint with K = 600 Nm/rad would show as rad/s-scale velocities).
   double dq_max = 0, t_dq_max = 0;
+  int j_dq_max = 0;
   for (const auto& f : rec.follower_js) {
     const int64_t t = f.sample.header.stamp_ns;
     if (t >= t_kill && t <= t_resumed + 2 * kNsPerSec && max_abs(f.sample.dq) > dq_max) {
       dq_max = max_abs(f.sample.dq);
       t_dq_max = 1e-9 * static_cast<double>(t - t_kill);
+      j_dq_max = static_cast<int>(std::max_element(f.sample.dq, f.sample.dq + 7, [](double a, double b) {
+                                    return std::abs(a) < std::abs(b);
+                                  }) - f.sample.dq) + 1;
     }
   }
   // ... faster than the leader it follows (the operator keeps approaching the hole).
@@ -191,15 +195,18 @@ TEST(TwoHostRestart, FollowerControlKilledRestartsAndTheLeaderZeroesItsFeedback)
     const int64_t t = f.sample.header.stamp_ns;
     if (t >= t_resumed && t <= t_resumed + kNsPerSec) fb_after = std::max(fb_after, max_abs(f.sample.tau));
   }
-  std::printf("follower max |dq| from the kill to 2 s after resuming: %.3f rad/s (%.3f s after the kill, resumed at "
-              "%.3f s; leader max %.3f rad/s); max feedback |tau| in the first second "
+  std::printf("follower max |dq| from the kill to 2 s after resuming: %.3f rad/s (joint %d, %.3f s after the kill, "
+              "resumed at %.3f s; leader max %.3f rad/s); max feedback |tau| in the first second "
               "after resuming %.3f Nm\n",
-              dq_max, t_dq_max, 1e-9 * static_cast<double>(t_resumed - t_kill), dq_leader, fb_after);
+              dq_max, j_dq_max, t_dq_max, 1e-9 * static_cast<double>(t_resumed - t_kill), dq_leader, fb_after);
   std::fflush(stdout);  // before the next fork (Background) copies the buffer
   // Without the catch-up the restarted controller would snap to a leader pose ~0.1 rad
-  // away: K = 600 Nm/rad on a ~1.5 kg m^2 joint makes that a ~2 rad/s jump. The bound
-  // leaves room for scheduling bursts of 16 real-time processes on two shared cores.
-  EXPECT_LT(dq_max, std::max(dq_leader, 0.5) + 0.7);
+  // away: K = 600 Nm/rad on a ~1.5 kg m^2 joint makes that a ~2 rad/s jump. Catching up
+  // while the arm still stood on its brakes (the new process's commands take ~0.1 s of
+  // discovery to reach the simulator) wound up the same spring and released it at
+  // 1.3-1.6 rad/s; the controller now waits for the brakes to open. What remains is the
+  // catch-up speed (0.5 rad/s) and its settling.
+  EXPECT_LT(dq_max, std::max(dq_leader, 0.5) + 0.35);
   EXPECT_LT(fb_after, 5.0);
 }
 

@@ -152,6 +152,47 @@ TEST(FollowerController, TorquesAreSaturatedAndRateLimited) {
   EXPECT_GT(c.saturations(), 0u);
 }
 
+// A restarted controller whose commands do not reach the arm yet sees its brakes closed.
+// Catching up against the brakes would wind up K_q (q_d - q) and release it as a jump: the
+// setpoint must stay at the measured position until the brakes open, then rejoin at the
+// catch-up speed from there.
+TEST(FollowerController, WhileTheArmIsBrakedNothingWindsUpAndItRejoinsFromWhereItWasReleased) {
+  Fixture fx;
+  const auto cfg = fx.config();
+  FollowerController c(fx.model, cfg);
+  FollowerOutput out;
+  auto in = fx.input();
+  in.dq.setZero();
+  in.q_leader = fx.q;
+  for (int i = 0; i < 5; ++i) c.step(in, out);
+  ASSERT_EQ(c.state(), follower_control::FollowerState::tracking);
+  // The commands stop reaching the arm; its brakes close a little further on, while the
+  // leader moves away.
+  in.arm_braked = true;
+  in.q = fx.q + Vector7::Constant(0.002);
+  in.q_leader = fx.q + (Vector7() << 0.1, -0.05, 0, 0.08, 0, 0.1, 0).finished();
+  robot_model::ModelData d;
+  fx.model.update(in.q, in.dq, d);
+  for (int i = 0; i < 300; ++i) {
+    c.step(in, out);
+    ASSERT_EQ(c.state(), follower_control::FollowerState::braked) << i;
+    EXPECT_EQ(out.q_d, in.q) << i;
+    EXPECT_EQ(out.tau_feedback, Vector7::Zero()) << i;
+  }
+  EXPECT_LT((out.tau - d.g - d.c).cwiseAbs().maxCoeff(), 1e-9) << "gravity and Coriolis only";
+  // Released where the brakes held it: the setpoint starts there, at the catch-up speed.
+  in.arm_braked = false;
+  const double step = cfg.catch_up_speed * in.dt;
+  for (int k = 1; k <= 20; ++k) {
+    c.step(in, out);
+    ASSERT_EQ(c.state(), follower_control::FollowerState::catching_up) << k;
+    EXPECT_NEAR((out.q_d - in.q).cwiseAbs().maxCoeff(), k * step, 1e-12) << "tick " << k;
+  }
+  for (int k = 0; k < 400; ++k) c.step(in, out);
+  EXPECT_EQ(c.state(), follower_control::FollowerState::tracking);
+  EXPECT_EQ(out.q_d, in.q_leader);
+}
+
 TEST(FollowerController, InvalidConfigurationIsRejected) {
   Fixture fx;
   auto cfg = fx.config();

@@ -48,7 +48,7 @@ TEST(EpisodeCommands, TargetsAndHealthEvents) {
   EXPECT_TRUE(command_targets_logger("logger", "rec1"));
   EXPECT_TRUE(command_targets_logger("rec1", "rec1"));
   EXPECT_FALSE(command_targets_logger("follower_control", "rec1"));
-  for (const char* k : {"stale_input", "safety_stop", "input_rejected", "feedback_lost", "link_watchdog"}) {
+  for (const char* k : {"stale_input", "safety_stop", "input_rejected", "feedback_lost", "arm_braked", "link_watchdog"}) {
     EXPECT_TRUE(is_health_event(k)) << k;
   }
   for (const char* k : {"phase", "first_contact", "trial_start", "resumed", "skill_switch"}) {

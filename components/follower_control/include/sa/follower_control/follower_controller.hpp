@@ -14,6 +14,11 @@
 // Safety (SPEC §8): no fresh leader input within stale_timeout -> hold the position the
 // follower had when input went stale (zero velocity setpoint, same impedance);
 // when input returns the setpoint moves to the leader at most catch_up_speed (no jump);
+// while the arm stands on its brakes (its torque commands are not applied: a controller
+// that has just (re)started and whose commands do not reach the arm yet, or a command
+// stream that stopped) the setpoint stays at the measured position and no feedback goes
+// out, so no spring K_q (q_d - q) winds up against the brakes to be released as a jump;
+// once released the follower catches up from there;
 // NaN/Inf or out-of-limit leader input is rejected and counted; torques are saturated
 // to tau_max and dtau_max; contact force (low-passed at safety_cutoff_hz, so a 1 ms
 // impact spike does not count) above force_limit latches a safety stop
@@ -56,6 +61,7 @@ struct FollowerInput {
   // Follower arm state (from the robot interface).
   Vector7 q = Vector7::Zero(), dq = Vector7::Zero();
   Vector6 f_ext = Vector6::Zero();  // external wrench on the EE, EE frame (f, m)
+  bool arm_braked = false;          // the arm reports its brakes closed (commands not applied)
   // Leader joint state; leader_new: a new sample arrived this tick. The controller
   // tracks the age of the last accepted sample itself (one dt per step).
   bool leader_new = false;
@@ -66,7 +72,7 @@ struct FollowerInput {
   double dt = 0.001;
 };
 
-enum class FollowerState { waiting, tracking, holding, catching_up, safety_stop };
+enum class FollowerState { waiting, tracking, holding, catching_up, braked, safety_stop };
 
 struct FollowerOutput {
   Vector7 tau = Vector7::Zero();          // joint torque command (limited)

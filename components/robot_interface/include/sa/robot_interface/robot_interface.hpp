@@ -32,6 +32,7 @@ struct ArmState {
   Vector7 tau_J = Vector7::Zero();    // measured joint torque, Nm
   Vector7 tau_ext = Vector7::Zero();  // estimated external joint torque, Nm
   Vector6 F_ext_K = Vector6::Zero();  // estimated external EE wrench, EE frame (f N, m Nm)
+  bool brakes_engaged = false;        // torque commands are not being applied
 };
 
 class RobotInterface {
