@@ -55,7 +55,7 @@ struct Child {
 // Events worth telling the operator about as they happen (SPEC §8 cross-host safety).
 bool is_safety_event(std::string_view kind) {
   return kind == "feedback_lost" || kind == "feedback_resumed" || kind == "stale_input" ||
-         kind == "input_resumed" || kind == "safety_stop" || kind == "input_rejected";
+         kind == "input_resumed" || kind == "safety_stop" || kind == "input_rejected" || kind == "arm_braked";
 }
 
 constexpr double kStartupGraceS = 10.0;  // a process must report status this soon after starting
