@@ -17,12 +17,6 @@ namespace {
 // cos(pi/2) is 6e-17 in floating point; the DH table means exactly 0.
 double snap(double x) { return std::abs(x) < 1e-15 ? 0.0 : x; }
 
-// Cross-product matrix: skew(v) r = v x r.
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d S;
-  S << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
-  return S;
-}
 
 void check_inertia(const LinkInertia& l, const std::string& where) {
   if (!std::isfinite(l.mass) || l.mass < 0.0) {
@@ -383,6 +377,12 @@ bool RobotModel::inverse_kinematics(const Eigen::Isometry3d& O_T_EE_target, cons
   }
   q_out = q;
   return converged(e);
+}
+
+Eigen::Matrix3d skew(const Eigen::Vector3d& v) noexcept {
+  Eigen::Matrix3d S;
+  S << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+  return S;
 }
 
 Eigen::Vector3d rotation_error(const Eigen::Matrix3d& R_desired, const Eigen::Matrix3d& R_current) noexcept {

@@ -14,9 +14,7 @@ BoxLcp::BoxLcp() : llt_(kMaxRows) { resize(0); }
 void BoxLcp::resize(int n) {
   n_ = std::clamp(n, 0, kMaxRows);
   A_.resize(n_, n_);
-  K_.resize(n_, n_);
   b_.resize(n_);
-  r_.resize(n_);
   x_.resize(n_);
   w_.resize(n_);
   for (int i = 0; i < n_; ++i) {
@@ -64,6 +62,11 @@ int BoxLcp::broken_rows(bool update_all, int& last) noexcept {
   return count;
 }
 
+void BoxLcp::clamp_to_bounds() noexcept {
+  if (!x_.allFinite()) x_.setZero();
+  for (int i = 0; i < n_; ++i) x_[i] = std::clamp(x_[i], lo_[static_cast<size_t>(i)], hi_[static_cast<size_t>(i)]);
+}
+
 bool BoxLcp::solve_fixed(int max_iterations, int& iterations) noexcept {
   for (int i = 0; i < n_; ++i) {
     const size_t u = static_cast<size_t>(i);
@@ -75,8 +78,7 @@ bool BoxLcp::solve_fixed(int max_iterations, int& iterations) noexcept {
   // Nearly redundant contacts (A close to singular) can make the pivoting cycle in floating
   // point. Projected Gauss-Seidel converges for any positive definite A: run it from the
   // clamped iterate, take the states it settles in, and pivot again from there.
-  if (!x_.allFinite()) x_.setZero();
-  for (int i = 0; i < n_; ++i) x_[i] = std::clamp(x_[i], lo_[static_cast<size_t>(i)], hi_[static_cast<size_t>(i)]);
+  clamp_to_bounds();
   for (int sweep = 0; sweep < 500; ++sweep) {
     double change = 0.0;
     for (int i = 0; i < n_; ++i) {
@@ -179,8 +181,7 @@ BoxLcp::Result BoxLcp::solve(int max_iterations) noexcept {
     if (solve_fixed(max_iterations, res.iterations)) continue;
     // No convergence: the last iterate, clamped.
     res.converged = false;
-    if (!x_.allFinite()) x_.setZero();
-    for (int i = 0; i < n_; ++i) x_[i] = std::clamp(x_[i], lo_[static_cast<size_t>(i)], hi_[static_cast<size_t>(i)]);
+    clamp_to_bounds();
     w_.noalias() = A_ * x_;
     w_ -= b_;
   }

@@ -1,13 +1,9 @@
 #include "sa/sim/peg_dynamics.hpp"
 
+#include "sa/robot_model/robot_model.hpp"
+
 namespace sa::sim {
-namespace {
-Eigen::Matrix3d skew(const Eigen::Vector3d& r) {
-  Eigen::Matrix3d S;
-  S << 0.0, -r.z(), r.y(), r.z(), 0.0, -r.x(), -r.y(), r.x(), 0.0;
-  return S;
-}
-}  // namespace
+using robot_model::skew;
 
 void FreeBodyDynamics::free_motion(double h, MatrixN& M_inv, VectorN& nu_free) noexcept {
   dMass m;

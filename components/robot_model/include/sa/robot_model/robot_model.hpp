@@ -112,4 +112,7 @@ class RobotModel {
 // so that a proportional term K * error rotates current toward desired. |angle| <= pi.
 Eigen::Vector3d rotation_error(const Eigen::Matrix3d& R_desired, const Eigen::Matrix3d& R_current) noexcept;
 
+// Cross-product matrix: skew(v) r = v x r.
+Eigen::Matrix3d skew(const Eigen::Vector3d& v) noexcept;
+
 }  // namespace sa::robot_model

@@ -68,6 +68,8 @@ class BoxLcp {
   bool solve_fixed(int max_iterations, int& iterations) noexcept;
   // Block principal pivoting from the current states.
   bool pivot(int max_iterations, int& iterations) noexcept;
+  // x into the phase's bounds (a non-finite x restarts from 0).
+  void clamp_to_bounds() noexcept;
   // Rows whose solution breaks their state's condition; with update, moves them.
   int broken_rows(bool update_all, int& last) noexcept;
 
