@@ -16,6 +16,7 @@ vars:
   live: "false"
   time_limit_s: "60"
   trace_file: ""
+  trace_period_ms: "10"     # the trace's sample period (sa trial --trace; --set trace_period_ms=1 for every tick)
   force_limit_n: "80"       # one contact force limit: the follower's safety stop and the trial's judge
   allocator_policy: hysteresis  # threshold (the paper's rule) | hysteresis | jam_aware (docs/shared_autonomy.md)
   contact_substeps: "1"    # follower physics substeps per 1 ms tick in contact (sim/physics/README.md)
@@ -67,7 +68,7 @@ processes:
     components:
       - type: trial_monitor
         params: {time_limit_s: "${time_limit_s}", contact_force_limit_n: "${force_limit_n}", result_file: "${result_file}",
-                 live: "${live}", trace_file: "${trace_file}",
+                 live: "${live}", trace_file: "${trace_file}", trace_period_ms: "${trace_period_ms}",
                  task: "${task}", method: "${method}", operator: "${operator}", participant: "${participant}",
                  seed: "${seed}"}
   # Recording: two simulated cameras viewing the hole from two sides (the stereo pair of

@@ -94,8 +94,12 @@ bool BoxLcp::solve_fixed(int max_iterations, int& iterations) noexcept {
     const size_t u = static_cast<size_t>(i);
     state_[u] = x_[i] <= lo_[u] + tol ? kLo : x_[i] >= hi_[u] - tol ? kHi : kFree;
   }
+  gauss_seidel_ = x_;
   if (pivot(max_iterations, iterations)) return true;
-  // Still not: the Gauss-Seidel solution stands (clamped, as the caller does).
+  // Still not: the Gauss-Seidel solution stands. (The pivoting's last iterate is not a
+  // solution: its free rows can be far outside their bounds; clamped, it put kN-sized forces on
+  // a wedged peg and flung it out of the bore.)
+  x_ = gauss_seidel_;
   return false;
 }
 

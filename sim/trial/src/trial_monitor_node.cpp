@@ -33,11 +33,12 @@ class TrialMonitorNode final : public runtime::Component {
     result_file_ = p.get_string("result_file", "");
     live_ = p.get_bool("live", false);
     const std::string trace = p.get_string("trace_file", "");
+    trace_period_ns_ = static_cast<int64_t>(1e6 * p.get("trace_period_ms", 10.0, 1.0, 1000.0));
     if (!trace.empty()) {
       trace_.open(trace);
       if (!trace_) throw ConfigError(p.where("trace_file") + ": cannot write '" + trace + "'");
       trace_ << "t,depth_mm,x_mm,y_mm,tilt_deg,contact_n,phase,lateral_n,axial_n,eta,activity,seen_x_mm,seen_y_mm,"
-                "felt_z_n,dq_max,dq_joint,penetration_mm,in_bore\n";
+                "felt_z_n,dq_max,dq_joint,penetration_mm,in_bore,grasp_rotation_deg,grasp_slip_mm\n";
     }
     for (const char* k : {"task", "method", "operator", "participant", "seed"}) labels_[k] = p.get_string(k, "");
     shared_ = labels_["method"] == "shared";
@@ -126,14 +127,15 @@ class TrialMonitorNode final : public runtime::Component {
         }
       }
       if (tick.now_ns >= next_trace_ns_) {
-        next_trace_ns_ = tick.now_ns + 10'000'000;
+        next_trace_ns_ = tick.now_ns + trace_period_ns_;
         char line[512];
-        std::snprintf(line, sizeof(line), "%.3f,%.4f,%.4f,%.4f,%.4f,%.3f,%s,%.3f,%.3f,%.3f,%s,%.3f,%.3f,%.3f,%.3f,%d,%.4f,%d\n", t,
+        std::snprintf(line, sizeof(line), "%.3f,%.4f,%.4f,%.4f,%.4f,%.3f,%s,%.3f,%.3f,%.3f,%s,%.3f,%.3f,%.3f,%.3f,%d,%.4f,%d,%.4f,%.4f\n", t,
                       1e3 * truth_.insertion_depth, 1e3 * truth_.peg_position_H[0], 1e3 * truth_.peg_position_H[1],
                       truth_.tilt * 57.29578, truth_.contact_force_norm, phase_name(contact_.phase),
                       contact_.lateral_force, contact_.axial_force, eta_.eta, op_.activity,
                       1e3 * op_.perceived_offset[0], 1e3 * op_.perceived_offset[1], op_.felt_force[2], dqm, dqj,
-                      1e3 * truth_.max_penetration, truth_.in_bore ? 1 : 0);
+                      1e3 * truth_.max_penetration, truth_.in_bore ? 1 : 0, truth_.grasp_rotation * 57.29578,
+                      1e3 * truth_.grasp_slip);
         trace_ << line;
       }
     }
@@ -218,7 +220,7 @@ class TrialMonitorNode final : public runtime::Component {
   dds::Reader<sa_msg_AutonomyLevel> eta_in_;
   dds::Reader<sa_msg_OperatorState> operator_in_;
   std::ofstream trace_;
-  int64_t next_trace_ns_ = 0;
+  int64_t next_trace_ns_ = 0, trace_period_ns_ = 10'000'000;
   sa_msg_OperatorState op_{};
   dds::Writer<sa_msg_Event> events_out_;
   dds::Writer<sa_msg_Command> command_out_;

@@ -1,7 +1,12 @@
 // BoxLcp against independent solutions: brute-force enumeration of every row state
 // combination (the boxed LCP with a positive definite matrix has exactly one solution), the
 // closed form of a point mass on a plane, and ODE's friction-bound semantics.
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
 #include <limits>
 #include <random>
 #include <vector>
@@ -293,6 +298,92 @@ TEST(BoxLcp, NearlyRedundantContactsStillSolve) {
     }
   }
   std::printf("15-row nearly redundant contact set: %d pivoting iterations, converged %d\n", r.iterations, r.converged);
+}
+
+// A wedged peg on which the pivoting does not converge at all (captured from a study trial;
+// tests/unit/sim_physics/data). The answer must then still be a near-solution: inside its
+// bounds, with complementarity residuals small against the problem's scale. (The pivoting's
+// last iterate, which the solver used to return, put 1 kN on a contact and flung the peg out
+// of the bore.) Reference: projected Gauss-Seidel run to a fixed point, independently here.
+TEST(BoxLcp, WithoutConvergenceTheAnswerIsStillANearSolution) {
+  const char* root = std::getenv("SA_SOURCE_DIR");
+  ASSERT_NE(root, nullptr);
+  std::ifstream in(std::string(root) + "/tests/unit/sim_physics/data/box_lcp_unconverged_f_wedge.txt");
+  ASSERT_TRUE(in.good());
+  std::string line;
+  std::stringstream body;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line[0] != '#') body << line << '\n';
+  }
+  int n = 0;
+  body >> n;
+  ASSERT_GT(n, 0);
+  ASSERT_LE(n, BoxLcp::kMaxRows);
+  Eigen::MatrixXd A(n, n);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) body >> A(i, j);
+  }
+  Eigen::VectorXd b(n), lo(n), hi(n), mu(n);
+  std::vector<int> findex(static_cast<size_t>(n)), guess(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) {
+    const size_t u = static_cast<size_t>(i);
+    std::string slo, shi;
+    body >> b[i] >> slo >> shi >> findex[u] >> mu[i] >> guess[u];
+    lo[i] = std::stod(slo);
+    hi[i] = std::stod(shi);
+  }
+  ASSERT_FALSE(body.fail());
+  BoxLcp lcp;
+  lcp.resize(n);
+  lcp.A() = A;
+  lcp.b() = b;
+  for (int i = 0; i < n; ++i) {
+    const size_t u = static_cast<size_t>(i);
+    if (findex[u] >= 0) lcp.set_friction(i, findex[u], mu[i]);
+    else lcp.set_bounds(i, lo[i], hi[i]);
+    lcp.set_guess(i, static_cast<BoxLcp::State>(guess[u]));
+  }
+  const BoxLcp::Result r = lcp.solve();
+  const Eigen::VectorXd x = lcp.x();
+  // Reference: the frictionless normal forces, then friction boxes from them (the solver's
+  // two phases), each solved by Gauss-Seidel sweeps until nothing moves.
+  auto gauss_seidel = [&](const Eigen::VectorXd& l, const Eigen::VectorXd& h) {
+    Eigen::VectorXd z = Eigen::VectorXd::Zero(n);
+    for (int sweep = 0; sweep < 200000; ++sweep) {
+      double change = 0.0;
+      for (int i = 0; i < n; ++i) {
+        const double zi = std::clamp(z[i] - (A.row(i).dot(z) - b[i]) / A(i, i), l[i], h[i]);
+        change = std::max(change, std::abs(zi - z[i]));
+        z[i] = zi;
+      }
+      if (change < 1e-13) break;
+    }
+    return z;
+  };
+  Eigen::VectorXd l1 = lo, h1 = hi;
+  for (int i = 0; i < n; ++i) {
+    if (findex[static_cast<size_t>(i)] >= 0) l1[i] = h1[i] = 0.0;
+  }
+  const Eigen::VectorXd z1 = gauss_seidel(l1, h1);
+  Eigen::VectorXd l2 = l1, h2 = h1;
+  for (int i = 0; i < n; ++i) {
+    const int j = findex[static_cast<size_t>(i)];
+    if (j >= 0) h2[i] = mu[i] * std::max(0.0, z1[j]), l2[i] = -h2[i];
+  }
+  const Eigen::VectorXd z = gauss_seidel(l2, h2);
+  const double scale = z.cwiseAbs().maxCoeff();
+  std::printf("wedge, %d rows: converged %d after %d iterations; largest force %.1f (reference %.1f), largest "
+              "difference %.3g\n", n, r.converged, r.iterations, x.cwiseAbs().maxCoeff(), scale,
+              (x - z).cwiseAbs().maxCoeff());
+  for (int i = 0; i < n; ++i) {
+    EXPECT_GE(x[i], l2[i] - 1e-6 * scale) << "row " << i;
+    EXPECT_LE(x[i], h2[i] + 1e-6 * scale) << "row " << i;
+  }
+  // The rows are nearly redundant, so forces may shift between them; what acts on the bodies,
+  // J^T x, is what A x - b measures: the two answers' residual velocities agree.
+  const Eigen::VectorXd w = A * x - b, w_ref = A * z - b;
+  EXPECT_LT((w - w_ref).cwiseAbs().maxCoeff(), 0.02 * b.cwiseAbs().maxCoeff());
+  EXPECT_LT(x.cwiseAbs().maxCoeff(), 2.0 * scale);
 }
 
 }  // namespace

@@ -21,7 +21,7 @@ void setup(CLI::App& app) {
   c->add_option("--time-limit", spec->time_limit_s, "Seconds before the operator gives up (default 60)");
   c->add_flag("--realtime", spec->realtime, "Run on wall-clock time instead of lockstep");
   c->add_option("--record", spec->record_file, "Record the trial to this MCAP file");
-  c->add_option("--trace", spec->trace_file, "Write a 100 Hz CSV trace of the trial");
+  c->add_option("--trace", spec->trace_file, "Write a CSV trace of the trial (100 Hz; --set trace_period_ms=1 for every tick)");
   c->add_option("--deployment", spec->deployment, "Graph to run (default deployment/sim_trial.yaml)");
   auto sets = std::make_shared<std::vector<std::string>>();
   c->add_option("--set", *sets,

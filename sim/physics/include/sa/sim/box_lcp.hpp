@@ -56,8 +56,8 @@ class BoxLcp {
     bool converged = false;
     int iterations = 0;
   };
-  // Solves; the solution is x(). Without convergence (iteration cap, per phase) x() is the
-  // last iterate clamped to its bounds.
+  // Solves; the solution is x(). Without convergence (iteration cap, per phase) x() is
+  // projected Gauss-Seidel's, within the bounds.
   Result solve(int max_iterations = 64) noexcept;
   const Vector& x() const { return x_; }
   // w = A x - b of the last solve.
@@ -76,7 +76,7 @@ class BoxLcp {
   int n_ = 0;
   std::array<double, kMaxRows> box_lo_{}, box_hi_{};
   Matrix A_, K_;
-  Vector b_, r_, x_, w_;
+  Vector b_, r_, x_, w_, gauss_seidel_;
   Eigen::LLT<Matrix, Eigen::Lower> llt_;
   std::array<int, kMaxRows> free_{};
   std::array<double, kMaxRows> lo_{}, hi_{}, mu_{};  // working bounds of the phase; mu
