@@ -59,7 +59,11 @@ Participant sample_participant(Level level, uint32_t id, uint64_t seed) {
   p.hand_damping = 2.0 * std::sqrt(p.hand_stiffness * 1.5);
   p.hand_rot_stiffness = draw({4.0, 3.0, 2.5});
   p.hand_rot_damping = 2.0 * std::sqrt(p.hand_rot_stiffness * 0.003);
-  p.move_speed = draw({0.05, 0.04, 0.035});
+  // One reach speed for every level: no source separates the levels' reach speed; practice
+  // shortens reaches through fewer, better-aimed submovements, which the perception errors
+  // already give (docs/operator_model.md). (Novice 50 / expert 35 mm/s had no source and made
+  // experts' approach the slower one.)
+  p.move_speed = draw({0.04, 0.04, 0.04});
   p.visual_gain = draw({3.0, 4.0, 5.0});
   p.push_force_n = draw({14.0, 11.0, 9.0});
   p.push_force_cv = draw({0.25, 0.15, 0.08});
