@@ -277,6 +277,32 @@ TEST(TeleopLoop, ForANonRoundPegTheFixtureAlsoTurnsTheYawToTheNearestOrientation
 }
 
 
+// Non-round pegs enter with the fixture on (issue 15): the hand holds the tool 1 deg off the
+// hole's yaw with a light grip (0.5 Nm/rad) and lowers it 30 mm through the mouth. D's
+// cuboid (35 x 25 mm, 0.10 mm clearance) and E's hexagon (0.05 mm) accept a yaw only to about
+// clearance / half-diagonal (0.13 deg for D) but their 45 deg chamfers take a corner error of
+// up to the chamfer width (1 deg moves D's corners 0.38 mm, inside its 0.5 mm chamfer): the
+// fixture turns the tool onto the accepted yaw and the peg goes in.
+void enters_with_the_fixture(const std::string& task) {
+  SCOPED_TRACE("task " + task);
+  const std::string hand = "[{t: 0, offset_mm: [0, 0, 8]}, {t: 2, offset_mm: [0, 0, 8]}, {t: 6, offset_mm: [0, 0, -25]}, "
+                           "{t: 9, offset_mm: [0, 0, -25]}], rot_stiffness: [0, 0, 0.5], rot_damping: [0.2, 0.2, 0.2], "
+                           "yaw_deg: 1";
+  auto loop = make_loop(shared_graph(task, "{offset_mm: [0, 0, 8]}", hand));
+  loop->run(9000);
+  const double success = task::load_task(task).success_depth;
+  std::printf("%s: depth %.2f mm after 9 s (success at %.1f mm), yaw %.2f deg (mod the hole's symmetry), "
+              "contact force at the end %.1f N\n", task.c_str(), 1e3 * loop->gt.insertion_depth, 1e3 * success,
+              yaw_deg(loop->fp), loop->gt.contact_force_norm);
+  EXPECT_TRUE(loop->gt.in_bore);
+  EXPECT_GT(loop->gt.insertion_depth, 0.5 * success);
+}
+
+TEST(TeleopLoop, NonRoundPegsWithAYawErrorInsideTheChamfersReachEnterWithTheFixtureOn) {
+  enters_with_the_fixture("D");
+  enters_with_the_fixture("E");
+}
+
 // The wiggle rocks by an angle: the skill library turns angle_rx / angle_ry into torque
 // through the tip stiffness follower_control publishes, and the follower's tip, free in the
 // air, rocks by that angle about both EE axes although the arm is several times stiffer
