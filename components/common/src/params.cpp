@@ -1,4 +1,5 @@
 #include "sa/common/params.hpp"
+#include "sa/common/yaml.hpp"
 
 #include <cerrno>
 #include <cmath>
@@ -14,15 +15,13 @@ std::string yaml_location(const YAML::Node& node, const std::string& file) {
   return file + ":" + std::to_string(m.line + 1);
 }
 
+// Loads a YAML file through parse_yaml(): the same bounds and messages.
 YAML::Node load_yaml_file(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw ConfigError("cannot open '" + path + "': " + std::strerror(errno));
-  try {
-    return YAML::Load(in);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
-                      ": YAML syntax error: " + e.msg);
-  }
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_yaml(ss.str(), path);
 }
 
 Params::Params(YAML::Node node, std::string source, std::string file)

@@ -1,6 +1,7 @@
 #include "sa/runtime/deployment.hpp"
 
 #include <arpa/inet.h>
+#include <sched.h>
 
 #include <algorithm>
 #include <cstdlib>
@@ -10,16 +11,24 @@
 #include <regex>
 #include <set>
 #include <sstream>
+#include <type_traits>
 
 #include "sa/common/key_values.hpp"
+#include "sa/common/yaml.hpp"
 
 namespace sa::runtime {
 namespace {
 
-std::string loc(const YAML::Node& n, const std::string& file) { return yaml_location(n, file); }
+std::string loc(const YAML::Node& n, const std::string& file) { return yaml_position(n, file); }
 
 [[noreturn]] void fail(const YAML::Node& n, const std::string& file, const std::string& what) {
   throw ConfigError(loc(n, file) + ": " + what);
+}
+
+// A key as a plain name; a complex key (`? [a, b]`) or a nested map is an error at its place.
+std::string key_of(const YAML::Node& key, const std::string& file) {
+  if (!key.IsScalar()) fail(key, file, "a key must be a plain name, not a list or a map");
+  return key.Scalar();
 }
 
 // Replaces ${name} in every scalar of the tree (in place); unknown names are
@@ -54,7 +63,7 @@ void substitute(YAML::Node node, const std::map<std::string, std::string>& vars,
     for (size_t i = 0; i < node.size(); ++i) substitute(node[i], vars, file);
   } else if (node.IsMap()) {
     for (auto kv : node) {
-      if (kv.first.as<std::string>() != "vars") substitute(kv.second, vars, file);
+      if (key_of(kv.first, file) != "vars") substitute(kv.second, vars, file);
     }
   }
 }
@@ -63,7 +72,7 @@ void check_keys(const YAML::Node& map, const std::string& file, const std::strin
                 const std::set<std::string>& allowed) {
   if (!map.IsMap()) fail(map, file, what + " must be a map of key: value");
   for (const auto& kv : map) {
-    const std::string key = kv.first.as<std::string>();
+    const std::string key = key_of(kv.first, file);
     if (allowed.count(key) == 0) {
       std::string list;
       for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
@@ -74,7 +83,13 @@ void check_keys(const YAML::Node& map, const std::string& file, const std::strin
 
 std::string scalar(const YAML::Node& n, const std::string& file, const std::string& what) {
   if (!n.IsScalar()) fail(n, file, what + " must be a single value");
-  return n.as<std::string>();
+  return n.Scalar();
+}
+
+bool boolean(const YAML::Node& n, const std::string& file, const std::string& what) {
+  bool on = false;
+  if (!n.IsScalar() || !YAML::convert<bool>::decode(n, on)) fail(n, file, what + " must be true or false");
+  return on;
 }
 
 bool valid_name(const std::string& s) {
@@ -91,7 +106,7 @@ std::map<std::string, dds::QosProfile, std::less<>> parse_qos_overrides(const YA
   if (!n.IsMap()) fail(n, file, "qos_overrides must be a map of topic: profile");
   for (const auto& kv : n) {
     try {
-      out[kv.first.as<std::string>()] = dds::qos_profile_from_string(scalar(kv.second, file, "QoS profile"));
+      out[key_of(kv.first, file)] = dds::qos_profile_from_string(scalar(kv.second, file, "QoS profile"));
     } catch (const ConfigError& e) {
       fail(kv.second, file, e.what());
     }
@@ -109,12 +124,28 @@ RestartPolicy parse_restart(const YAML::Node& n, const std::string& file) {
 
 template <class T>
 T number(const YAML::Node& n, const std::string& file, const std::string& what) {
-  try {
-    return n.as<T>();
-  } catch (const YAML::Exception&) {
-    fail(n, file, what + " must be a number");
+  T v{};
+  if (!n.IsScalar() || !YAML::convert<T>::decode(n, v)) {
+    fail(n, file, what + (std::is_integral_v<T> ? " must be an integer" : " must be a number"));
   }
+  return v;
 }
+
+// depends_on: a list of process names; a single name is a one-element list.
+std::vector<std::string> name_list(const YAML::Node& n, const std::string& file, const std::string& what) {
+  std::vector<std::string> out;
+  if (n.IsScalar()) {
+    out.push_back(n.Scalar());
+  } else if (n.IsSequence()) {
+    for (const auto& item : n) out.push_back(scalar(item, file, what));
+  } else if (!n.IsNull()) {
+    fail(n, file, what + " must be a process name or a list of them");
+  }
+  return out;
+}
+
+DeploymentSpec parse_checked(const std::string& raw_text, const std::string& file,
+                             const std::map<std::string, std::string>& overrides);
 
 }  // namespace
 
@@ -161,20 +192,26 @@ DeploymentSpec load_deployment(const std::string& path, const std::map<std::stri
 
 DeploymentSpec parse_deployment(const std::string& raw_text, const std::string& file,
                                 const std::map<std::string, std::string>& overrides) {
-  YAML::Node doc;
   try {
-    doc = YAML::Load(raw_text);
+    return parse_checked(raw_text, file, overrides);
   } catch (const YAML::Exception& e) {
-    throw ConfigError(file + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
-                      ": YAML syntax error: " + e.msg);
+    // A yaml-cpp conversion that no check in parse_checked() foresaw: still with file:line:column.
+    throw ConfigError(yaml_error(e, file));
   }
+}
+
+namespace {
+
+DeploymentSpec parse_checked(const std::string& raw_text, const std::string& file,
+                             const std::map<std::string, std::string>& overrides) {
+  YAML::Node doc = parse_yaml(raw_text, file);
   if (!doc.IsMap()) throw ConfigError(file + ": a deployment file must be a YAML map (name:, processes:, ...)");
   std::map<std::string, std::string> vars;
   {
     const YAML::Node& cdoc = doc;
     if (const YAML::Node v = cdoc["vars"]) {
       if (!v.IsMap()) fail(v, file, "vars must be a map of name: value");
-      for (const auto& kv : v) vars[kv.first.as<std::string>()] = scalar(kv.second, file, "a var");
+      for (const auto& kv : v) vars[key_of(kv.first, file)] = scalar(kv.second, file, "a var");
     }
   }
   for (const auto& [k, v] : overrides) {
@@ -221,7 +258,7 @@ DeploymentSpec parse_deployment(const std::string& raw_text, const std::string& 
     if (dom < 0 || dom > 232) fail(root["domain"], file, "domain must be in 0..232");
     if (!std::getenv("SA_DOMAIN")) d.domain = static_cast<uint32_t>(dom);
   }
-  if (root["multicast"]) d.multicast = root["multicast"].as<bool>();
+  if (root["multicast"]) d.multicast = boolean(root["multicast"], file, "multicast");
   if (root["security"]) {
     const std::string dir = scalar(root["security"], file, "security");
     const std::filesystem::path base = std::filesystem::path(file).parent_path();
@@ -237,9 +274,26 @@ DeploymentSpec parse_deployment(const std::string& raw_text, const std::string& 
   }
   if (const YAML::Node rt = root["realtime"]) {
     check_keys(rt, file, "realtime", {"priority", "cpus"});
-    if (rt["priority"]) d.fifo_priority = number<int>(rt["priority"], file, "priority");
-    if (rt["cpus"]) {
-      for (const auto& c : rt["cpus"]) d.cpus.push_back(number<int>(c, file, "cpu"));
+    if (rt["priority"]) {
+      d.fifo_priority = number<int>(rt["priority"], file, "priority");
+      // SCHED_FIFO priorities are 1..99 on Linux; 0 keeps the default scheduler.
+      if (d.fifo_priority < 0 || d.fifo_priority > 99) {
+        fail(rt["priority"], file, "priority must be 0 (default scheduler) or a SCHED_FIFO priority in 1..99");
+      }
+    }
+    if (const YAML::Node cpus = rt["cpus"]) {
+      if (!cpus.IsSequence()) fail(cpus, file, "cpus must be a list of CPU numbers, e.g. [2, 3]");
+      for (const auto& c : cpus) {
+        const int cpu = number<int>(c, file, "a cpu");
+        // The pinning mask (cpu_set_t) holds CPU_SETSIZE CPUs; a CPU this host lacks is a
+        // pre-flight warning, since the file may be loaded on another host.
+        if (cpu < 0 || cpu >= CPU_SETSIZE) fail(c, file, "cpu " + std::to_string(cpu) + " must be in 0.." +
+                                                          std::to_string(CPU_SETSIZE - 1));
+        if (std::find(d.cpus.begin(), d.cpus.end(), cpu) != d.cpus.end()) {
+          fail(c, file, "cpu " + std::to_string(cpu) + " is listed twice");
+        }
+        d.cpus.push_back(cpu);
+      }
     }
   }
   d.qos_overrides = parse_qos_overrides(root["qos_overrides"], file);
@@ -288,6 +342,7 @@ DeploymentSpec parse_deployment(const std::string& raw_text, const std::string& 
     throw ConfigError(file + ": 'processes:' must be a non-empty list");
   }
   std::set<std::string> component_names, disabled;
+  std::map<std::string, std::string> depends_where;  // process -> file:line:column of its depends_on
   for (const auto& p : procs) {
     if (!p.IsMap()) fail(p, file, "a process must be a map (name:, components:)");
     check_keys(p, file, "a process", {"name", "host", "components", "restart", "max_restarts", "restart_backoff_s",
@@ -295,11 +350,7 @@ DeploymentSpec parse_deployment(const std::string& raw_text, const std::string& 
     // enabled: false (usually through a variable) leaves the process out of the graph, e.g.
     // the camera relay and logger of a trial that is not recorded.
     if (p["enabled"]) {
-      bool on = true;
-      if (!p["enabled"].IsScalar() || !YAML::convert<bool>::decode(p["enabled"], on)) {
-        fail(p["enabled"], file, "enabled must be true or false");
-      }
-      if (!on) {
+      if (!boolean(p["enabled"], file, "enabled")) {
         if (p["name"]) disabled.insert(scalar(p["name"], file, "process name"));
         continue;
       }
@@ -319,7 +370,7 @@ DeploymentSpec parse_deployment(const std::string& raw_text, const std::string& 
     if (p["restart"]) ps.restart = parse_restart(p["restart"], file);
     if (p["max_restarts"]) {
       ps.max_restarts = number<int>(p["max_restarts"], file, "max_restarts");
-      if (ps.max_restarts < 0) fail(p["max_restarts"], file, "max_restarts must be >= 0");
+      if (ps.max_restarts < 0 || ps.max_restarts > 1000) fail(p["max_restarts"], file, "max_restarts must be in 0..1000");
     }
     if (p["restart_backoff_s"]) {
       ps.restart_backoff_s = number<double>(p["restart_backoff_s"], file, "restart_backoff_s");
@@ -335,7 +386,8 @@ DeploymentSpec parse_deployment(const std::string& raw_text, const std::string& 
       }
     }
     if (p["depends_on"]) {
-      for (const auto& dep : p["depends_on"]) ps.depends_on.push_back(scalar(dep, file, "depends_on"));
+      ps.depends_on = name_list(p["depends_on"], file, "depends_on");
+      depends_where[ps.name] = loc(p["depends_on"], file);
     }
     const YAML::Node comps = p["components"];
     if (!comps || !comps.IsSequence() || comps.size() == 0) {
@@ -368,8 +420,13 @@ DeploymentSpec parse_deployment(const std::string& raw_text, const std::string& 
   }
   for (const auto& p : d.processes) {
     for (const auto& dep : p.depends_on) {
-      if (!d.find_process(dep)) throw ConfigError(p.where + ": depends_on: unknown process '" + dep + "'");
-      if (dep == p.name) throw ConfigError(p.where + ": a process cannot depend on itself");
+      const std::string& where = depends_where[p.name];
+      if (!d.find_process(dep)) {
+        std::string known;
+        for (const auto& q : d.processes) known += (known.empty() ? "" : ", ") + q.name;
+        throw ConfigError(where + ": depends_on: unknown process '" + dep + "' (processes: " + known + ")");
+      }
+      if (dep == p.name) throw ConfigError(where + ": a process cannot depend on itself");
     }
   }
   // depends_on must be acyclic: depth-first search with colours.
@@ -382,7 +439,7 @@ DeploymentSpec parse_deployment(const std::string& raw_text, const std::string& 
       if (colour[dep] == 1) {
         std::string cycle;
         for (auto it = std::find(path.begin(), path.end(), dep); it != path.end(); ++it) cycle += *it + " -> ";
-        throw ConfigError(p.where + ": depends_on has a cycle: " + cycle + dep);
+        throw ConfigError(depends_where[p.name] + ": depends_on has a cycle: " + cycle + dep);
       }
       if (colour[dep] == 0) visit(*d.find_process(dep));
     }
@@ -394,6 +451,8 @@ DeploymentSpec parse_deployment(const std::string& raw_text, const std::string& 
   }
   return d;
 }
+
+}  // namespace
 
 std::vector<const ProcessSpec*> DeploymentSpec::processes_on(std::string_view host) const {
   std::vector<const ProcessSpec*> out;

@@ -10,6 +10,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <memory>
@@ -755,6 +756,10 @@ class Launcher {
 
 int launch(const LaunchOptions& options) {
   try {
+    // NaN or a negative limit would never be reached: the deployment would run unbounded.
+    if (options.duration_s && !(std::isfinite(*options.duration_s) && *options.duration_s > 0)) {
+      throw ConfigError("--duration must be a finite number of seconds > 0");
+    }
     Launcher l(options);
     return l.run();
   } catch (const ConfigError& e) {

@@ -8,7 +8,7 @@
 //   domain: 42                    # DDS domain (default 42, or $SA_DOMAIN)
 //   vars: {mode: bilateral}       # ${mode} anywhere below; sa launch --set mode=shared
 //   lockstep: {tick_ms: 1}
-//   realtime: {priority: 0, cpus: []}
+//   realtime: {priority: 0, cpus: []}   # SCHED_FIFO 1..99 (0: default scheduler); CPUs to pin to
 //   qos_overrides: {"sa/some/topic": record}
 //   multicast: false              # DDS discovery by multicast (default off: unicast peers)
 //   security: ../secrets/sim      # DDS Security directory (sa security init; relative to this
@@ -24,7 +24,7 @@
 //       restart_backoff_s: 0.5    # first restart delay; doubles with every restart (max 64x)
 //       heartbeat_timeout_s: 3    # no sa/status from its components for this long: kill and
 //                                 # restart per policy (0: off)
-//       depends_on: [leader]      # started after these report ACTIVE (same host)
+//       depends_on: [leader]      # started after these ACTIVE (same host); `leader` alone: [leader]
 //       components:
 //         - type: follower_sim    # registered component type
 //           name: follower_sim    # default: the type
@@ -53,7 +53,7 @@ struct ComponentSpec {
   double rate_hz = 0.0;  // 0: the component's default
   YAML::Node params;
   std::map<std::string, dds::QosProfile, std::less<>> qos_overrides;
-  std::string where;  // file:line
+  std::string where;  // file:line:column
 };
 
 struct ProcessSpec {
@@ -99,7 +99,7 @@ struct DeploymentSpec {
 };
 
 // Loads and validates a deployment file. `overrides` replace entries of `vars:`
-// (unknown names are errors). Throws ConfigError with file:line.
+// (unknown names are errors). Throws ConfigError with file:line:column (alias bombs too).
 DeploymentSpec load_deployment(const std::string& path, const std::map<std::string, std::string>& overrides = {});
 DeploymentSpec parse_deployment(const std::string& text, const std::string& file,
                                 const std::map<std::string, std::string>& overrides = {});
