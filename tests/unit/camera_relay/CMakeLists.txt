@@ -9,3 +9,5 @@ sa_add_test(NAME camera_viewer_test SOURCES viewer_test.cpp DEPS sa::camera_rela
   LABELS dds TIMEOUT 120)
 sa_add_test(NAME camera_relay_node_test SOURCES camera_relay_node_test.cpp DEPS sa::camera_relay_node sa::task sa::test_support
   LABELS dds)
+# The viewer page (CameraViewer::index_html) from the node library; no DDS traffic.
+sa_add_test(NAME camera_http_server_test SOURCES http_server_test.cpp DEPS sa::camera_relay_node LABELS unit TIMEOUT 60)

@@ -1,7 +1,13 @@
 #pragma once
-// A tiny HTTP/1.1 server for the camera viewer: one thread accepts, one thread per client
-// (bounded), GET only, no keep-alive. Binds 127.0.0.1 unless told otherwise, so the live
-// images are not served to the network by accident.
+// A tiny HTTP/1.1 server for the camera viewer: GET only, no keep-alive. Binds 127.0.0.1
+// unless told otherwise, so the live images are not served to the network by accident.
+//
+// Slow clients cannot lock others out: the accepting thread reads every request head
+// itself, non-blocking, with a deadline for the whole head (HttpLimits::head_timeout_s,
+// answered 408) and a bound on connections still sending their head (the oldest is
+// dropped when a new one arrives); a handler thread (at most max_clients, else 503) is
+// started only once a complete head is in. A slowloris client that sends one byte at a
+// time therefore holds a socket for at most the head deadline and never a handler slot.
 //
 // A handler answers one request on its Connection; for a stream (multipart MJPEG) it keeps
 // writing until the client goes away or the server stops (Connection::open() false).
@@ -41,13 +47,20 @@ class HttpConnection {
   bool ok_ = true;
 };
 
+struct HttpLimits {
+  int max_clients = 16;         // handler threads (streams) at once; more get 503
+  int max_pending = 256;        // connections still sending their request head
+  double head_timeout_s = 5.0;  // from accept to the end of the head; then 408 and close
+  size_t max_head_bytes = 8192; // a longer head gets 431
+};
+
 class HttpServer {
  public:
   using Handler = std::function<void(const HttpRequest&, HttpConnection&)>;
 
   // Binds and listens (port 0: an ephemeral port, see port()). Throws RuntimeError with the
   // address and the reason (e.g. "port 8080 is in use").
-  HttpServer(const std::string& bind_address, uint16_t port, Handler handler, int max_clients = 16);
+  HttpServer(const std::string& bind_address, uint16_t port, Handler handler, HttpLimits limits = {});
   ~HttpServer();
   HttpServer(const HttpServer&) = delete;
   HttpServer& operator=(const HttpServer&) = delete;
@@ -64,15 +77,25 @@ class HttpServer {
     std::thread thread;
     std::atomic<bool> done{false};
   };
+  // A connection whose request head is still coming in (owned by the accepting thread).
+  struct Pending {
+    int fd = -1;
+    int64_t deadline_ns = 0;
+    std::string head;
+  };
   void accept_loop() noexcept;
-  void serve(Client& c) noexcept;
+  // Reads what `p` has sent; true once it is finished with (dispatched or answered and closed).
+  bool read_head(Pending& p) noexcept;
+  void dispatch(int fd, HttpRequest req) noexcept;
+  void serve(Client& c, const HttpRequest& req) noexcept;
   void reap(bool all) noexcept;
 
   std::string address_;
   uint16_t port_ = 0;
   Handler handler_;
-  int max_clients_;
+  HttpLimits limits_;
   int listen_fd_ = -1;
+  std::list<Pending> pending_;  // accepting thread only
   std::atomic<bool> stopping_{false};
   std::mutex mutex_;
   std::list<Client> clients_;
