@@ -2,17 +2,27 @@
 
 #include <dirent.h>
 #include <dlfcn.h>
+#include <fcntl.h>
 #include <limits.h>
+#include <poll.h>
+#include <signal.h>
 #include <stdlib.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <set>
+
+#include <nlohmann/json.hpp>
 
 #include "sa/common/error.hpp"
 #include "sa/common/key_values.hpp"
+#include "sa/common/time.hpp"
 #include "sa/skill_library/builtin_skills.hpp"
 
 namespace sa::skill_library {
@@ -107,6 +117,146 @@ std::string SkillCatalog::names() const {
 
 std::vector<std::string> SkillCatalog::load_plugin(const std::string& path) {
   const std::string canonical = real_path(path);
+  if (std::find(loaded_paths_.begin(), loaded_paths_.end(), canonical) != loaded_paths_.end()) return {};
+  const PluginCheck check = check_plugin(path);
+  if (!check.ok) throw ConfigError(check.error);
+  return load_checked_plugin(canonical, path);
+}
+
+namespace {
+
+nlohmann::json to_json(const SkillDescriptor& d) {
+  nlohmann::json params = nlohmann::json::array();
+  for (const auto& p : d.params) {
+    params.push_back({{"name", p.name}, {"default", p.default_value}, {"min", p.min}, {"max", p.max},
+                      {"unit", p.unit}, {"description", p.description}});
+  }
+  return {{"name", d.name}, {"version", d.version}, {"description", d.description}, {"uses_axes", d.uses_axes},
+          {"params", params}};
+}
+
+SkillDescriptor from_json(const nlohmann::json& j, const std::string& origin) {
+  SkillDescriptor d;
+  d.name = j.at("name").get<std::string>();
+  d.version = j.at("version").get<std::string>();
+  d.description = j.at("description").get<std::string>();
+  d.uses_axes = j.at("uses_axes").get<std::string>();
+  for (const auto& p : j.at("params")) {
+    d.params.push_back(ParamSpec{p.at("name").get<std::string>(), p.at("default").get<double>(),
+                                 p.at("min").get<double>(), p.at("max").get<double>(), p.at("unit").get<std::string>(),
+                                 p.at("description").get<std::string>()});
+  }
+  d.origin = origin;
+  return d;
+}
+
+}  // namespace
+
+void SkillCatalog::check_in_child(const std::string& path, int fd) {
+  prctl(PR_SET_DUMPABLE, 0);  // a plugin that crashes here leaves no core file behind
+  nlohmann::json out;
+  try {
+    SkillCatalog catalog(false);
+    catalog.load_checked_plugin(real_path(path), path);
+    nlohmann::json skills = nlohmann::json::array();
+    for (const auto& d : catalog.skills()) {
+      if (!d.make()) throw ConfigError("skill plugin " + path + ": skill '" + d.name + "' makes no object");
+      skills.push_back(to_json(d));
+    }
+    out = {{"skills", skills}};
+  } catch (const std::exception& e) {
+    out = {{"error", e.what()}};
+  }
+  const std::string text = out.dump();
+  size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n <= 0) break;
+    done += static_cast<size_t>(n);
+  }
+  _exit(0);  // no atexit handlers, no flushing of the parent's stdio buffers
+}
+
+SkillCatalog::PluginCheck SkillCatalog::check_plugin(const std::string& path, double timeout_s) {
+  PluginCheck r;
+  const std::string what = "skill plugin " + path;
+  int fds[2];
+  if (pipe2(fds, O_CLOEXEC) != 0) {
+    r.error = what + ": cannot check it (pipe: " + std::strerror(errno) + ")";
+    return r;
+  }
+  const pid_t pid = fork();
+  if (pid < 0) {
+    ::close(fds[0]);
+    ::close(fds[1]);
+    r.error = what + ": cannot check it (fork: " + std::strerror(errno) + ")";
+    return r;
+  }
+  if (pid == 0) {
+    ::close(fds[0]);
+    check_in_child(path, fds[1]);
+  }
+  ::close(fds[1]);
+  std::string text;
+  const int64_t deadline = monotonic_now_ns() + s_to_ns(timeout_s);
+  bool timed_out = false;
+  while (true) {
+    const int64_t left_ms = (deadline - monotonic_now_ns()) / 1'000'000;
+    if (left_ms <= 0) {
+      timed_out = true;
+      break;
+    }
+    pollfd p{fds[0], POLLIN, 0};
+    const int rc = ::poll(&p, 1, static_cast<int>(std::min<int64_t>(left_ms, 1000)));
+    if (rc < 0 && errno != EINTR) break;
+    if (rc <= 0) continue;
+    char buf[4096];
+    const ssize_t n = ::read(fds[0], buf, sizeof(buf));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;  // the child closed its end: it exited (or crashed)
+    text.append(buf, static_cast<size_t>(n));
+  }
+  ::close(fds[0]);
+  if (timed_out) ::kill(pid, SIGKILL);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (timed_out) {
+    r.error = what + ": did not finish loading and registering within " + fmt_g(timeout_s) +
+              " s in a check process (killed); not loaded";
+    return r;
+  }
+  if (WIFSIGNALED(status)) {
+    const int sig = WTERMSIG(status);
+    r.error = what + ": crashed while loading or registering its skills (signal " + std::to_string(sig) + ", " +
+              strsignal(sig) + ") in a check process; not loaded";
+    return r;
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || text.empty()) {
+    r.error = what + ": its check process exited with status " + std::to_string(WEXITSTATUS(status)) +
+              " before answering (the plugin called exit()?); not loaded";
+    return r;
+  }
+  const nlohmann::json j = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded() || !j.is_object()) {
+    r.error = what + ": its check process answered garbage (the plugin writes to inherited descriptors?); not loaded";
+    return r;
+  }
+  if (j.contains("error")) {
+    r.error = j["error"].get<std::string>();
+    return r;
+  }
+  try {
+    for (const auto& d : j.at("skills")) r.skills.push_back(from_json(d, real_path(path)));
+  } catch (const nlohmann::json::exception& e) {
+    r.error = what + ": unreadable check answer (" + e.what() + ")";
+    return r;
+  }
+  r.ok = true;
+  return r;
+}
+
+std::vector<std::string> SkillCatalog::load_checked_plugin(const std::string& canonical, const std::string& path) {
   if (std::find(loaded_paths_.begin(), loaded_paths_.end(), canonical) != loaded_paths_.end()) return {};
   // RTLD_LOCAL: plugins do not see each other's symbols; never closed (skill objects and
   // their factories live in the library's code).

@@ -40,6 +40,26 @@ TEST(SkillCli, ListPrintsBuiltinsPluginsAndParameters) {
   EXPECT_TRUE(contains(env.output, "test_square 0.1.0")) << env.output;
 }
 
+TEST(SkillCli, CheckReportsAPluginsSkillsOrItsCrashAndListSurvivesACrashingPlugin) {
+  const auto good = sa::test::run_command(sa_skill(std::string("check ") + SA_TEST_PLUGIN_DIR "/libsa_skill_test_square.so"), 30);
+  EXPECT_EQ(good.exit_code, 0) << good.output;
+  EXPECT_TRUE(contains(good.output, "libsa_skill_test_square.so: ok, 1 skill")) << good.output;
+  EXPECT_TRUE(contains(good.output, "test_square 0.1.0")) << good.output;
+
+  const auto bad =
+      sa::test::run_command(sa_skill(std::string("check ") + SA_TEST_CRASHING_PLUGIN_DIR "/libsa_skill_crash_register.so"), 30);
+  EXPECT_EQ(bad.exit_code, 1) << bad.output;
+  EXPECT_TRUE(contains(bad.output, "crashed while loading or registering its skills (signal 11")) << bad.output;
+
+  // Was exit 139 (the crash took sa down): now the built-ins and the good plugin, and a warning per crash.
+  const auto list = sa::test::run_command(
+      sa_skill(std::string("list --plugin-path ") + SA_TEST_CRASHING_PLUGIN_DIR + " --plugin-path " + SA_TEST_PLUGIN_DIR), 30);
+  EXPECT_EQ(list.exit_code, 0) << list.output;
+  EXPECT_TRUE(contains(list.output, "5 skills (4 built-in, 1 from plugins)")) << list.output;
+  EXPECT_TRUE(contains(list.output, "libsa_skill_crash_register.so: crashed")) << list.output;
+  EXPECT_TRUE(contains(list.output, "libsa_skill_crash_constructor.so: crashed")) << list.output;
+}
+
 TEST(SkillCli, ShowNamePrintsOneSkillsParametersWithUnits) {
   const auto r = sa::test::run_command(sa_skill("show wiggle"), 30);
   ASSERT_EQ(r.exit_code, 0) << r.output;

@@ -1,7 +1,10 @@
 // The skill catalog (validation, plugins) and the runner (two-phase changes, the skill
 // clock, parameter hashes).
+#include <dlfcn.h>
+
 #include <gtest/gtest.h>
 
+#include <csignal>
 #include <cmath>
 #include <cstdlib>
 #include <numbers>
@@ -240,6 +243,49 @@ TEST(Plugins, BrokenLibrariesAreRefusedWithAReason) {
   EXPECT_NE(scan.errors[1].find("missing sa_skill_plugin_abi()"), std::string::npos) << scan.errors[1];
   EXPECT_EQ(c.size(), 4u);
   EXPECT_THROW(c.load_plugin("/nonexistent/libsa_skill_x.so"), sa::ConfigError);
+}
+
+// True if the dynamic loader has `path` mapped in this process (RTLD_NOLOAD loads nothing).
+bool loaded_here(const std::string& path) {
+  void* h = dlopen(path.c_str(), RTLD_NOW | RTLD_NOLOAD);
+  if (h) dlclose(h);
+  return h != nullptr;
+}
+
+TEST(Plugins, TheCheckReportsAPluginsSkillsWithoutLoadingItHere) {
+  const auto r = SkillCatalog::check_plugin(SA_TEST_PLUGIN_DIR "/libsa_skill_test_square.so");
+  ASSERT_TRUE(r.ok) << r.error;
+  ASSERT_EQ(r.skills.size(), 1u);
+  EXPECT_EQ(r.skills[0].name, "test_square");
+  EXPECT_EQ(r.skills[0].version, "0.1.0");
+  EXPECT_NE(r.skills[0].origin.find("libsa_skill_test_square.so"), std::string::npos);
+  ASSERT_EQ(r.skills[0].params.size(), 3u);
+  EXPECT_EQ(r.skills[0].params[0].name, "a");
+  EXPECT_FALSE(r.skills[0].make);  // a description only: nothing of the plugin runs in this process
+}
+
+TEST(Plugins, APluginThatCrashesInRegistrationOrConstructionIsReportedNotSuffered) {
+  const std::string reg = SA_TEST_CRASHING_PLUGIN_DIR "/libsa_skill_crash_register.so";
+  const std::string ctor = SA_TEST_CRASHING_PLUGIN_DIR "/libsa_skill_crash_constructor.so";
+  const auto r = SkillCatalog::check_plugin(reg);
+  EXPECT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("crashed while loading or registering its skills (signal " + std::to_string(SIGSEGV)),
+            std::string::npos)
+      << r.error;
+  const auto c = SkillCatalog::check_plugin(ctor);
+  EXPECT_FALSE(c.ok);
+  EXPECT_NE(c.error.find("(signal " + std::to_string(SIGABRT)), std::string::npos) << c.error;
+
+  // The library scan reports both and goes on: this process is alive, the good plugin loads.
+  SkillCatalog cat;
+  const auto scan = cat.load_plugins({SA_TEST_CRASHING_PLUGIN_DIR, SA_TEST_PLUGIN_DIR});
+  ASSERT_EQ(scan.errors.size(), 2u);
+  EXPECT_NE(scan.errors[0].find("libsa_skill_crash_constructor.so: crashed"), std::string::npos) << scan.errors[0];
+  EXPECT_NE(scan.errors[1].find("libsa_skill_crash_register.so: crashed"), std::string::npos) << scan.errors[1];
+  EXPECT_EQ(scan.loaded, std::vector<std::string>{"test_square"});
+  EXPECT_THROW(cat.load_plugin(reg), sa::ConfigError);
+  EXPECT_FALSE(loaded_here(reg));
+  EXPECT_FALSE(loaded_here(ctor));
 }
 
 TEST(Plugins, SearchPathAppendsSaSkillPath) {

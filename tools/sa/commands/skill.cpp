@@ -1,5 +1,6 @@
 // `sa skill`: the skill library from the command line.
 //   sa skill list   [--plugin-path DIR ...]                 built-ins + plugins (no DDS)
+//   sa skill check  FILE.so                                 load a plugin in a child process: its skills or its crash
 //   sa skill select NAME [--set key=value ...] [--domain N] [--timeout S]
 //   sa skill show   [--domain N] [--timeout S]              the running skill of a graph
 //   sa skill show   NAME [--plugin-path DIR ...]            one skill: parameters, units (no DDS)
@@ -86,6 +87,20 @@ void run_list(const std::vector<std::string>& plugin_paths) {
                                 catalog.size() - plugins, plugins,
                                 search.empty() ? "(none: --plugin-path or SA_SKILL_PATH)" : join(search, ":"));
   for (const auto& d : catalog.skills()) out += "\n" + describe(d);
+  std::fputs(out.c_str(), stdout);
+  sa::tools::set_exit_code(0);
+}
+
+// The plugin is loaded in a child process only: a crash there is a report, not ours.
+void run_check(const std::string& file) {
+  const auto r = sk::SkillCatalog::check_plugin(file);
+  if (!r.ok) {
+    std::fprintf(stderr, "error: %s\n", r.error.c_str());
+    sa::tools::set_exit_code(1);
+    return;
+  }
+  std::string out = fmt::format("{}: ok, {} skill{}\n", file, r.skills.size(), r.skills.size() == 1 ? "" : "s");
+  for (const auto& d : r.skills) out += "\n" + describe(d);
   std::fputs(out.c_str(), stdout);
   sa::tools::set_exit_code(0);
 }
@@ -293,6 +308,12 @@ void setup(CLI::App& app) {
   list->add_option("--plugin-path", *plugin_paths,
                    "Directory with libsa_skill_<name>.so plugins (repeatable; $SA_SKILL_PATH is searched too)");
   list->callback([plugin_paths] { run_list(*plugin_paths); });
+
+  auto check_file = std::make_shared<std::string>();
+  auto* check = skill->add_subcommand(
+      "check", "Load a skill plugin in a child process and print its skills, or how it failed (exit 1)");
+  check->add_option("file", *check_file, "Plugin library (libsa_skill_<name>.so)")->required()->check(CLI::ExistingFile);
+  check->callback([check_file] { run_check(*check_file); });
 
   auto name = std::make_shared<std::string>();
   auto sets = std::make_shared<std::vector<std::string>>();

@@ -45,10 +45,24 @@ class SkillCatalog final : public SkillSink {
   const std::deque<SkillDescriptor>& skills() const { return skills_; }
   std::string names() const;  // "wiggle, spiral_search, ..."
 
-  // Loads one plugin library (dlopen) and adds its skills; returns their names.
-  // Throws sa::ConfigError (cannot load, missing entry points, ABI mismatch, invalid or
-  // duplicate skill). A library loaded before is not loaded again (returns {}).
+  // Loads one plugin library (dlopen) and adds its skills; returns their names. The
+  // library is first loaded in a child process (check_plugin()); only if it loads,
+  // registers valid skills and makes them there without crashing is it loaded here.
+  // Throws sa::ConfigError (crashed in the check, cannot load, missing entry points, ABI
+  // mismatch, invalid or duplicate skill). A library loaded before is not loaded again
+  // (returns {}).
   std::vector<std::string> load_plugin(const std::string& path);
+
+  struct PluginCheck {
+    bool ok = false;
+    std::string error;                    // why not: the load error, or the signal it crashed with
+    std::vector<SkillDescriptor> skills;  // what it registers (no `make`: nothing of it runs here)
+  };
+  // Loads `path` in a forked child process: dlopen (its constructors run there), the ABI
+  // check, registration, validation, and one make() per skill. A crash (signal), a
+  // non-zero exit or no answer within `timeout_s` (then the child is killed) is reported,
+  // never suffered. The calling process does not load the library.
+  static PluginCheck check_plugin(const std::string& path, double timeout_s = 10.0);
 
   struct ScanResult {
     std::vector<std::string> loaded;  // skill names added
@@ -61,6 +75,11 @@ class SkillCatalog final : public SkillSink {
   std::string load_by_name(std::string_view name, const std::vector<std::string>& dirs);
 
  private:
+  // load_plugin() without the child-process check (the check itself runs this).
+  std::vector<std::string> load_checked_plugin(const std::string& canonical, const std::string& path);
+  // The check's child: load, register, make; the verdict as one JSON document on `fd`.
+  [[noreturn]] static void check_in_child(const std::string& path, int fd);
+
   std::deque<SkillDescriptor> skills_;
   std::vector<std::string> loaded_paths_;
   std::string current_origin_ = "built-in";
@@ -93,7 +112,8 @@ class SkillRunner {
   // Run time: validates a change against the staged state; empty `skill` means the
   // staged skill. On success stages it and returns "" (the running skill keeps running
   // until apply_pending()); else returns why and stages nothing. Unknown names are
-  // looked up as plugins on the search path (one dlopen, outside the 1 kHz budget).
+  // looked up as plugins on the search path (a checked load: a fork, then one dlopen here;
+  // outside the 1 kHz budget).
   // Not noexcept-critical: rare, may allocate; never throws.
   std::string request(std::string_view skill, std::span<const ParamAssignment> params) noexcept;
 
