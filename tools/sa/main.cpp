@@ -7,6 +7,7 @@
 
 #include "sa/common/error.hpp"
 #include "sa/common/logging.hpp"
+#include "sa/tools/checks.hpp"
 #include "sa/tools/command.hpp"
 
 int main(int argc, char** argv) {
@@ -15,10 +16,14 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.fallthrough(false);
   sa::tools::setup_commands(app);
+  sa::tools::add_default_checks(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version exit 0; every usage error (unknown option, failed check,
+    // missing argument) exits 2, like ConfigError from a command.
+    const int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
   } catch (const sa::ConfigError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;

@@ -11,6 +11,7 @@
 #include "sa/exporter/export_hdf5.hpp"
 #include "sa/launcher/launcher.hpp"
 #include "sa/study/trial_runner.hpp"
+#include "sa/tools/checks.hpp"
 #include "sa/tools/command.hpp"
 
 namespace {
@@ -35,11 +36,12 @@ void setup(CLI::App& app) {
   auto* c = app.add_subcommand("demo", "The main job: one shared-autonomy trial in real time on the simulator");
   c->add_option("--method", a->method, "unilateral | bilateral | shared (default shared)")
       ->check(CLI::IsMember({"unilateral", "bilateral", "shared"}));
-  c->add_option("--task", a->task, "Task (default C)");
+  c->add_option("--task", a->task, "Task (default C)")->check(sa::tools::known_task());
   c->add_option("--operator", a->level, "novice | intermediate | expert (default expert)")
       ->check(CLI::IsMember({"novice", "intermediate", "expert"}));
-  c->add_option("--seed", a->seed, "Trial seed (default 1)");
-  c->add_option("--time-limit", a->time_limit, "Seconds before the operator gives up (default 60)");
+  c->add_option("--seed", a->seed, "Trial seed (default 1)")->check(sa::tools::uint_in());
+  c->add_option("--time-limit", a->time_limit, "Seconds before the operator gives up (default 60)")
+      ->check(sa::tools::number_in(0, 3600, true));
   c->add_option("--out", a->out, "Output directory (default runs/<timestamp>)");
   c->add_flag("--no-record", a->no_record, "No cameras, no recording.mcap / episodes.h5");
   c->callback([a] {

@@ -3,6 +3,7 @@
 
 #include "sa/launcher/launcher.hpp"
 #include "sa/runtime/deployment.hpp"
+#include "sa/tools/checks.hpp"
 #include "sa/tools/command.hpp"
 
 namespace {
@@ -29,7 +30,8 @@ void setup(CLI::App& app) {
   launch->add_option("--host", args->host,
                      "Start the processes of this host (two-host deployments; default: the host whose address "
                      "is configured on this machine)");
-  launch->add_option("--status-interval", args->status_s, "Seconds between status tables (0: none)");
+  launch->add_option("--status-interval", args->status_s, "Seconds between status tables (0: none)")
+      ->check(sa::tools::number_in(0, 3600));
   launch->add_flag("--check", args->check,
                    "Run the pre-flight checks only and print each with its verdict (exit 3 on a FAIL)");
   launch->add_flag("--print-dds-config", args->print_dds,
@@ -38,7 +40,8 @@ void setup(CLI::App& app) {
                      "DDS Security directory from `sa security init` (overrides the file's security:): every "
                      "process joins with its own identity");
   launch->add_option("--peer-timeout", args->peer_timeout_s,
-                     "Seconds to wait for the other hosts' launchers (default 5 with --check, 60 before a start)");
+                     "Seconds to wait for the other hosts' launchers (default 5 with --check, 60 before a start)")
+      ->check(sa::tools::number_in(0, 3600));
   launch->footer(
       "Exit codes: 0 clean stop, 1 a process failed, 2 configuration error, 3 pre-flight refused.\n"
       "Two hosts: run `sa launch FILE --host NAME` on each (docs/two_host.md).");
@@ -46,7 +49,7 @@ void setup(CLI::App& app) {
     sa::launcher::LaunchOptions o;
     o.file = args->file;
     o.vars = sa::runtime::parse_overrides(args->set);
-    if (args->duration_s > 0) o.duration_s = args->duration_s;
+    if (args->duration_s > 0) o.duration_s = args->duration_s;  // --duration is checked finite and > 0
     o.host = args->host;
     o.status_interval_s = args->status_s;
     o.check_only = args->check;

@@ -2,6 +2,7 @@
 #include <cstdio>
 
 #include "sa/study/trial_runner.hpp"
+#include "sa/tools/checks.hpp"
 #include "sa/tools/command.hpp"
 
 namespace {
@@ -10,15 +11,18 @@ void setup(CLI::App& app) {
   auto spec = std::make_shared<sa::study::TrialSpec>();
   auto json = std::make_shared<bool>(false);
   auto* c = app.add_subcommand("trial", "Run one peg-in-hole trial with a simulated operator (lockstep by default)");
-  c->add_option("--task", spec->task, "Task (sim/tasks/<T>.yaml), default C");
+  c->add_option("--task", spec->task, "Task (sim/tasks/<T>.yaml), default C")->check(sa::tools::known_task());
   c->add_option("--method", spec->method, "unilateral | bilateral | shared")
       ->check(CLI::IsMember({"unilateral", "bilateral", "shared"}));
   c->add_option("--operator", spec->level, "novice | intermediate | expert")
       ->check(CLI::IsMember({"novice", "intermediate", "expert"}));
-  c->add_option("--participant", spec->participant, "Participant number within the level (default 0)");
-  c->add_option("--seed", spec->seed, "Trial seed (default 1)");
-  c->add_option("--study-seed", spec->study_seed, "Seed that draws the participant (default 1)");
-  c->add_option("--time-limit", spec->time_limit_s, "Seconds before the operator gives up (default 60)");
+  c->add_option("--participant", spec->participant, "Participant number within the level (default 0)")
+      ->check(sa::tools::uint_in(999));
+  c->add_option("--seed", spec->seed, "Trial seed (default 1)")->check(sa::tools::uint_in());
+  c->add_option("--study-seed", spec->study_seed, "Seed that draws the participant (default 1)")
+      ->check(sa::tools::uint_in());
+  c->add_option("--time-limit", spec->time_limit_s, "Seconds before the operator gives up (default 60)")
+      ->check(sa::tools::number_in(0, 3600, true));
   c->add_flag("--realtime", spec->realtime, "Run on wall-clock time instead of lockstep");
   c->add_option("--record", spec->record_file, "Record the trial to this MCAP file");
   c->add_option("--trace", spec->trace_file, "Write a CSV trace of the trial (100 Hz; --set trace_period_ms=1 for every tick)");

@@ -32,16 +32,26 @@ std::vector<std::pair<std::string, int>> parse_participants(const std::string& t
     if (level != "novice" && level != "intermediate" && level != "expert") {
       throw ConfigError("--participants: level '" + level + "' must be novice, intermediate or expert");
     }
-    int n = 0;
-    try {
-      n = std::stoi(item.substr(colon + 1));
-    } catch (...) {
-      throw ConfigError("--participants '" + item + "': count is not a number");
+    const std::string count = item.substr(colon + 1);
+    if (count.empty() || count.size() > 4 || count.find_first_not_of("0123456789") != std::string::npos) {
+      throw ConfigError("--participants '" + item + "': count must be a whole number in 0..1000");
     }
-    if (n < 0 || n > 1000) throw ConfigError("--participants '" + item + "': count must be in 0..1000");
+    const int n = std::stoi(count);
+    if (n > 1000) throw ConfigError("--participants '" + item + "': count must be in 0..1000");
+    for (const auto& [l, c] : out) {
+      if (l == level) throw ConfigError("--participants: level '" + level + "' is given twice");
+    }
     out.emplace_back(level, n);
   }
+  int total = 0;
+  for (const auto& [l, c] : out) total += c;
+  if (total == 0) throw ConfigError("--participants '" + text + "': needs at least one participant");
   return out;
+}
+
+std::string check_method(const std::string& method) {
+  if (method == "unilateral" || method == "bilateral" || method == "shared") return {};
+  return "unknown method '" + method + "' (methods: unilateral, bilateral, shared)";
 }
 
 uint64_t trial_seed(uint64_t study_seed, const std::string& level, uint32_t participant, const std::string& task,
@@ -55,9 +65,7 @@ std::vector<PlannedTrial> plan_study(const StudyConfig& c) {
   if (c.reps < 1) throw ConfigError("--reps must be >= 1");
   if (c.tasks.empty() || c.methods.empty()) throw ConfigError("a study needs at least one task and one method");
   for (const auto& m : c.methods) {
-    if (m != "unilateral" && m != "bilateral" && m != "shared") {
-      throw ConfigError("method '" + m + "' must be unilateral, bilateral or shared");
-    }
+    if (std::string e = check_method(m); !e.empty()) throw ConfigError(e);
   }
   std::vector<PlannedTrial> out;
   for (const auto& [level, count] : c.participants) {

@@ -31,9 +31,12 @@ struct PlannedTrial {
 // with a seed derived from (study seed, level, participant).
 std::vector<PlannedTrial> plan_study(const StudyConfig& c);
 
-// "novice:11,intermediate:10,expert:8" -> pairs; throws ConfigError.
+// "novice:11,intermediate:10,expert:8" -> pairs (counts 0..1000, each level once, at least
+// one participant); throws ConfigError.
 std::vector<std::pair<std::string, int>> parse_participants(const std::string& text);
 std::vector<std::string> split_list(const std::string& text);
+// "" for a known method (unilateral, bilateral, shared), else why not, naming the known ones.
+std::string check_method(const std::string& method);
 
 // Deterministic per-trial seed.
 uint64_t trial_seed(uint64_t study_seed, const std::string& level, uint32_t participant, const std::string& task,
