@@ -12,7 +12,7 @@
 #include <thread>
 
 #include <fmt/format.h>
-#include <yaml-cpp/yaml.h>
+#include <nlohmann/json.hpp>
 
 #include "sa/camera_relay/camera_relay_node.hpp"
 #include "sa/camera_relay/image_io.hpp"
@@ -194,32 +194,39 @@ void end_to_end(const CameraBenchOptions& o, const task::Task& task, CameraBench
     r.note = fmt::format("receiver `sa camera stat` failed (status {}): {}", status, out);
     return;
   }
-  YAML::Node j;
-  try {
-    j = YAML::Load(out);
-  } catch (const YAML::Exception& e) {
+  // The receiver prints one JSON document (sa camera stat --json).
+  const nlohmann::json j = nlohmann::json::parse(out, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object() || !j.contains("cameras") || !j["cameras"].is_array()) {
     r.note = "cannot parse the receiver's output: " + out;
     return;
   }
   r.end_to_end = true;
   r.sustained_fps_min = 1e9;
   r.publisher_fps_min = 1e9;
+  auto number = [](const nlohmann::json& c, const char* key) {
+    const auto it = c.find(key);
+    return it != c.end() && it->is_number() ? it->get<double>() : 0.0;
+  };
+  auto count = [](const nlohmann::json& c, const char* key) {
+    const auto it = c.find(key);
+    return it != c.end() && it->is_number_unsigned() ? it->get<uint64_t>() : uint64_t{0};
+  };
   for (const auto& c : j["cameras"]) {
-    const double fps = c["sustained_fps"].as<double>();
+    const double fps = number(c, "sustained_fps");
     r.sustained_fps.push_back(fps);
     r.sustained_fps_min = std::min(r.sustained_fps_min, fps);
-    r.publisher_fps_min = std::min(r.publisher_fps_min, c["publisher_fps"].as<double>());
-    r.latency_ms_p50 = std::max(r.latency_ms_p50, c["latency_ms_p50"].as<double>());
-    r.latency_ms_p99 = std::max(r.latency_ms_p99, c["latency_ms_p99"].as<double>());
-    r.received += c["received"].as<uint64_t>();
-    r.late += c["late"].as<uint64_t>();
-    r.missed += c["missed"].as<uint64_t>();
+    r.publisher_fps_min = std::min(r.publisher_fps_min, number(c, "publisher_fps"));
+    r.latency_ms_p50 = std::max(r.latency_ms_p50, number(c, "latency_ms_p50"));
+    r.latency_ms_p99 = std::max(r.latency_ms_p99, number(c, "latency_ms_p99"));
+    r.received += count(c, "received");
+    r.late += count(c, "late");
+    r.missed += count(c, "missed");
   }
   if (r.sustained_fps.empty()) {
     r.end_to_end = false;
     r.note = "the receiver saw no camera";
   }
-  if (!j["all_seen"].as<bool>()) r.note = "some camera delivered nothing within the receiver's wait";
+  if (!j.value("all_seen", false)) r.note = "some camera delivered nothing within the receiver's wait";
 }
 
 }  // namespace
@@ -274,22 +281,28 @@ std::vector<std::string> render_preview(const PreviewOptions& o) {
 }
 
 std::string to_json(const CameraBenchResult& r) {
-  std::string note;
-  for (char c : r.note) {
-    if (c == '"' || c == '\\') note += '\\';
-    note += (c == '\n' || c == '\t') ? ' ' : c;
-  }
-  std::string fps;
-  for (size_t i = 0; i < r.sustained_fps.size(); ++i) fps += fmt::format("{}{:.2f}", i ? "," : "", r.sustained_fps[i]);
-  return fmt::format(
-      "{{\"cameras\":{},\"width\":{},\"height\":{},\"target_fps\":{:.1f},\"quality\":{},"
-      "\"render_ms_per_frame\":{:.3f},\"render_ms_p99\":{:.3f},\"encode_ms_per_frame\":{:.3f},\"encode_ms_p99\":{:.3f},"
-      "\"jpeg_bytes_mean\":{:.0f},\"end_to_end\":{},\"sustained_fps\":[{}],\"sustained_fps_min\":{:.2f},"
-      "\"publisher_fps_min\":{:.2f},\"latency_ms_p50\":{:.2f},\"latency_ms_p99\":{:.2f},\"received\":{},\"late\":{},"
-      "\"missed\":{},\"publisher_cpu_percent_of_one_core\":{:.1f},\"note\":\"{}\"}}",
-      r.cameras, r.width, r.height, r.target_fps, r.quality, r.render_ms_mean, r.render_ms_p99, r.encode_ms_mean,
-      r.encode_ms_p99, r.jpeg_bytes_mean, r.end_to_end ? "true" : "false", fps, r.sustained_fps_min,
-      r.publisher_fps_min, r.latency_ms_p50, r.latency_ms_p99, r.received, r.late, r.missed, r.cpu_percent, note);
+  const nlohmann::ordered_json j = {{"cameras", r.cameras},
+                                    {"width", r.width},
+                                    {"height", r.height},
+                                    {"target_fps", r.target_fps},
+                                    {"quality", r.quality},
+                                    {"render_ms_per_frame", r.render_ms_mean},
+                                    {"render_ms_p99", r.render_ms_p99},
+                                    {"encode_ms_per_frame", r.encode_ms_mean},
+                                    {"encode_ms_p99", r.encode_ms_p99},
+                                    {"jpeg_bytes_mean", r.jpeg_bytes_mean},
+                                    {"end_to_end", r.end_to_end},
+                                    {"sustained_fps", r.sustained_fps},
+                                    {"sustained_fps_min", r.sustained_fps_min},
+                                    {"publisher_fps_min", r.publisher_fps_min},
+                                    {"latency_ms_p50", r.latency_ms_p50},
+                                    {"latency_ms_p99", r.latency_ms_p99},
+                                    {"received", r.received},
+                                    {"late", r.late},
+                                    {"missed", r.missed},
+                                    {"publisher_cpu_percent_of_one_core", r.cpu_percent},
+                                    {"note", r.note}};  // the receiver's output, quotes and all
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 }  // namespace sa::camera_relay

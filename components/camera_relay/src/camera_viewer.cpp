@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "sa/dds/topic_registry.hpp"
 
@@ -205,13 +206,25 @@ void CameraReceiver::reset_stats() noexcept {
 
 namespace {
 
-std::string camera_json(const CameraStats& c) {
-  return fmt::format(
-      "{{\"camera\":\"{}\",\"fps\":{:.2f},\"publisher_fps\":{:.2f},\"sustained_fps\":{:.2f},\"received\":{},"
-      "\"late\":{},\"missed\":{},\"latency_ms_p50\":{:.2f},\"latency_ms_p99\":{:.2f},\"latency_ms_max\":{:.2f},"
-      "\"latency_ms_last\":{:.2f},\"width\":{},\"height\":{},\"bytes\":{}}}",
-      c.camera, c.fps, c.publisher_fps, c.sustained_fps, c.received, c.late, c.missed, c.latency_ms_p50,
-      c.latency_ms_p99, c.latency_ms_max, c.latency_ms_last, c.width, c.height, c.bytes);
+nlohmann::ordered_json camera_json(const CameraStats& c) {
+  return {{"camera", c.camera},
+          {"fps", c.fps},
+          {"publisher_fps", c.publisher_fps},
+          {"sustained_fps", c.sustained_fps},
+          {"received", c.received},
+          {"late", c.late},
+          {"missed", c.missed},
+          {"latency_ms_p50", c.latency_ms_p50},
+          {"latency_ms_p99", c.latency_ms_p99},
+          {"latency_ms_max", c.latency_ms_max},
+          {"latency_ms_last", c.latency_ms_last},
+          {"width", c.width},
+          {"height", c.height},
+          {"bytes", c.bytes}};
+}
+
+std::string dump(const nlohmann::ordered_json& j) {
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 }  // namespace
@@ -235,28 +248,24 @@ StreamMeasurement measure_streams(dds::Participant& participant, const std::vect
 }
 
 std::string to_json(const StreamMeasurement& m) {
-  std::string s = fmt::format("{{\"duration_s\":{:.3f},\"all_seen\":{},\"cameras\":[", m.duration_s,
-                              m.all_seen ? "true" : "false");
-  for (size_t i = 0; i < m.cameras.size(); ++i) s += (i ? "," : "") + camera_json(m.cameras[i]);
-  return s + "]}";
+  nlohmann::ordered_json cams = nlohmann::ordered_json::array();
+  for (const auto& c : m.cameras) cams.push_back(camera_json(c));
+  return dump({{"duration_s", m.duration_s}, {"all_seen", m.all_seen}, {"cameras", cams}});
 }
 
 std::string CameraReceiver::stats_json() const {
-  std::string s = "{\"cameras\":[";
-  bool first = true;
-  for (const auto& c : stats()) {
-    s += (first ? "" : ",") + camera_json(c);
-    first = false;
-  }
-  return s + "]}";
+  nlohmann::ordered_json cams = nlohmann::ordered_json::array();
+  for (const auto& c : stats()) cams.push_back(camera_json(c));
+  return dump({{"cameras", cams}});
 }
 
 // ---- viewer ------------------------------------------------------------------------------
 
 CameraViewer::CameraViewer(CameraReceiver& receiver, const ViewerOptions& options) : receiver_(receiver) {
+  HttpLimits limits;
+  limits.max_clients = options.max_clients;
   server_ = std::make_unique<HttpServer>(options.bind_address, options.port,
-                                         [this](const HttpRequest& r, HttpConnection& c) { handle(r, c); },
-                                         options.max_clients);
+                                         [this](const HttpRequest& r, HttpConnection& c) { handle(r, c); }, limits);
 }
 
 CameraViewer::~CameraViewer() { stop(); }

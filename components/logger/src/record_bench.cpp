@@ -12,6 +12,8 @@
 #include <random>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "sa/common/time.hpp"
 #include "sa/dds/endpoint.hpp"
 #include "sa/dds/topic_registry.hpp"
@@ -330,23 +332,32 @@ RecordBenchResult run_record_bench(const RecordBenchOptions& o) {
 }
 
 std::string to_json(const RecordBenchResult& r, const RecordBenchOptions& o) {
-  char b[2048];
-  std::snprintf(b, sizeof b,
-                "{\"duration_s\": %.1f, \"control_topics\": %d, \"control_hz\": %.0f, \"cameras\": %d, "
-                "\"camera_fps\": %.1f, \"image_bytes\": %zu, \"compression\": \"%s\", \"zstd_level\": %d, "
-                "\"published\": %llu, \"received\": %llu, \"recorded\": %llu, \"lost\": %llu, \"lost_recorder\": %llu, "
-                "\"dropped\": %llu, \"messages_per_s\": %.1f, \"mb_per_s\": %.3f, \"file_mb\": %.2f, "
-                "\"cpu_percent\": %.1f, \"peak_queue_mb\": %.2f, \"capacity_messages_per_s\": %.0f, "
-                "\"capacity_mb_per_s\": %.1f, \"target_lost\": 0, \"pass\": %s, \"error\": \"%s\"}",
-                r.duration_s, r.control_topics, o.control_hz, o.cameras, o.camera_fps, o.image_bytes,
-                r.compression.c_str(), o.zstd_level, static_cast<unsigned long long>(r.published),
-                static_cast<unsigned long long>(r.received), static_cast<unsigned long long>(r.recorded),
-                static_cast<unsigned long long>(r.lost), static_cast<unsigned long long>(r.lost_recorder),
-                static_cast<unsigned long long>(r.dropped), r.messages_per_s, r.mb_per_s, r.file_mb, r.cpu_percent,
-                r.peak_queue_mb, r.capacity_messages_per_s, r.capacity_mb_per_s,
-                (r.error.empty() && r.lost == 0 && r.lost_recorder == 0 && r.dropped == 0) ? "true" : "false",
-                r.error.c_str());
-  return b;
+  const bool pass = r.error.empty() && r.lost == 0 && r.lost_recorder == 0 && r.dropped == 0;
+  const nlohmann::ordered_json j = {{"duration_s", r.duration_s},
+                                    {"control_topics", r.control_topics},
+                                    {"control_hz", o.control_hz},
+                                    {"cameras", o.cameras},
+                                    {"camera_fps", o.camera_fps},
+                                    {"image_bytes", o.image_bytes},
+                                    {"compression", r.compression},
+                                    {"zstd_level", o.zstd_level},
+                                    {"published", r.published},
+                                    {"received", r.received},
+                                    {"recorded", r.recorded},
+                                    {"lost", r.lost},
+                                    {"lost_recorder", r.lost_recorder},
+                                    {"dropped", r.dropped},
+                                    {"messages_per_s", r.messages_per_s},
+                                    {"mb_per_s", r.mb_per_s},
+                                    {"file_mb", r.file_mb},
+                                    {"cpu_percent", r.cpu_percent},
+                                    {"peak_queue_mb", r.peak_queue_mb},
+                                    {"capacity_messages_per_s", r.capacity_messages_per_s},
+                                    {"capacity_mb_per_s", r.capacity_mb_per_s},
+                                    {"target_lost", 0},
+                                    {"pass", pass},
+                                    {"error", r.error}};  // free text (an exception's message): escaped
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 }  // namespace sa::logger

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include <nlohmann/json.hpp>
+
 namespace sa::trial {
 
 const char* to_string(Outcome o) {
@@ -80,6 +82,33 @@ double TrialJudge::t_insert() const {
 double TrialJudge::t_entire() const {
   if (s_.outcome == Outcome::running) return -1.0;
   return s_.outcome == Outcome::success ? s_.t_end : l_.time_limit_s;
+}
+
+std::string result_json(const TrialJudge& judge, double wall_time_s, const std::map<std::string, std::string>& labels) {
+  const TrialState& s = judge.state();
+  using Json = nlohmann::ordered_json;  // insertion order: the fields in the order a reader expects them
+  auto time_or_null = [](double t) { return t < 0 ? Json() : Json(t); };
+  Json j;
+  j["success"] = s.outcome == Outcome::success;
+  j["failure_reason"] = s.outcome == Outcome::success ? Json() : Json(to_string(s.outcome));
+  j["t_move_s"] = time_or_null(judge.t_move());
+  j["t_insert_s"] = time_or_null(judge.t_insert());
+  j["t_entire_s"] = judge.t_entire();
+  j["max_contact_force_n"] = s.max_contact_force;
+  j["final_depth_mm"] = 1e3 * s.final_depth;
+  j["sim_time_s"] = s.t;
+  j["wall_time_s"] = wall_time_s;
+  j["entered_bore"] = s.entered_bore;
+  j["jam_count"] = s.jam_count;
+  j["eta_active_s"] = s.eta_active_s;
+  j["eta_active_outside_bore_s"] = s.eta_active_outside_bore_s;
+  j["max_penetration_mm"] = 1e3 * s.max_penetration;
+  j["safety_cause"] = s.safety_cause == SafetyCause::none ? Json() : Json(to_string(s.safety_cause));
+  for (const auto& [k, v] : labels) {
+    if (!v.empty()) j[k] = v;
+  }
+  // Invalid UTF-8 in a label (a task path's bytes) becomes U+FFFD instead of an exception.
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 }  // namespace sa::trial

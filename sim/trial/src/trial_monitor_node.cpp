@@ -161,26 +161,7 @@ class TrialMonitorNode final : public runtime::Component {
     done_ = true;
     const TrialState& s = judge_->state();
     const double wall = 1e-9 * static_cast<double>(monotonic_now_ns() - wall0_);
-    char json[1536];
-    auto num = [](double x) { return x < 0 ? std::string("null") : std::to_string(x); };
-    std::snprintf(json, sizeof(json),
-                  "{\"success\": %s, \"failure_reason\": %s, \"t_move_s\": %s, \"t_insert_s\": %s, "
-                  "\"t_entire_s\": %.4f, \"max_contact_force_n\": %.3f, \"final_depth_mm\": %.4f, "
-                  "\"sim_time_s\": %.4f, \"wall_time_s\": %.4f, \"entered_bore\": %s, \"jam_count\": %d, "
-                  "\"eta_active_s\": %.4f, \"eta_active_outside_bore_s\": %.4f, \"max_penetration_mm\": %.5f, "
-                  "\"safety_cause\": %s",
-                  s.outcome == Outcome::success ? "true" : "false",
-                  s.outcome == Outcome::success ? "null" : ("\"" + std::string(to_string(s.outcome)) + "\"").c_str(),
-                  num(judge_->t_move()).c_str(), num(judge_->t_insert()).c_str(), judge_->t_entire(),
-                  s.max_contact_force, 1e3 * s.final_depth, s.t, wall, s.entered_bore ? "true" : "false", s.jam_count,
-                  s.eta_active_s, s.eta_active_outside_bore_s, 1e3 * s.max_penetration,
-                  s.safety_cause == SafetyCause::none ? "null"
-                                                      : ("\"" + std::string(to_string(s.safety_cause)) + "\"").c_str());
-    std::string out = json;
-    for (const auto& [k, v] : labels_) {
-      if (!v.empty()) out += ", \"" + k + "\": \"" + v + "\"";
-    }
-    out += "}";
+    const std::string out = result_json(*judge_, wall, labels_);
     if (!result_file_.empty()) {
       std::ofstream f(result_file_);
       f << out << "\n";

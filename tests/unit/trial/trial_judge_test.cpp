@@ -2,6 +2,8 @@
 // reviewer reads from a failed one (entered the bore? jams? skill time outside the bore?).
 #include <gtest/gtest.h>
 
+#include <yaml-cpp/yaml.h>
+
 #include "sa/trial/trial_judge.hpp"
 
 namespace {
@@ -120,6 +122,40 @@ TEST(TrialJudge, AtTheTimeLimitTheFailureIsNeverEnteredJammedOrTooSlow) {
     EXPECT_EQ(judge.state().outcome, c.expected) << c.name;
     EXPECT_DOUBLE_EQ(judge.t_entire(), limits().time_limit_s) << c.name;
   }
+}
+
+}  // namespace
+
+namespace {
+
+// The result JSON through yaml-cpp (JSON is YAML): an independent parser, not the writer's.
+TEST(TrialResultJson, LabelsWithQuotesBackslashesAndControlCharactersRoundTrip) {
+  TrialJudge judge(TrialLimits{});
+  const std::map<std::string, std::string> labels{
+      {"task", "/tmp/a \"quoted\" task\\with\\backslashes.yaml"},
+      {"method", "shared"},
+      {"operator", "tab\there, newline\nthere, brace {\"x\": 1}, é"},
+      {"seed", ""}};
+  const std::string text = sa::trial::result_json(judge, 1.25, labels);
+  EXPECT_EQ(text.find('\n'), std::string::npos) << "one line, as the study reads it";
+  const YAML::Node n = YAML::Load(text);
+  ASSERT_TRUE(n.IsMap()) << text;
+  EXPECT_EQ(n["task"].as<std::string>(), labels.at("task"));
+  EXPECT_EQ(n["operator"].as<std::string>(), labels.at("operator"));
+  EXPECT_EQ(n["method"].as<std::string>(), "shared");
+  EXPECT_FALSE(n["seed"]) << "empty labels are left out";
+  EXPECT_FALSE(n["success"].as<bool>());
+  EXPECT_EQ(n["failure_reason"].as<std::string>(), "running");
+  EXPECT_TRUE(n["t_move_s"].IsNull()) << "no contact yet";
+  EXPECT_DOUBLE_EQ(n["wall_time_s"].as<double>(), 1.25);
+  EXPECT_TRUE(n["safety_cause"].IsNull());
+}
+
+TEST(TrialResultJson, InvalidUtf8InALabelIsReplacedNotThrown) {
+  TrialJudge judge(TrialLimits{});
+  std::string text;
+  EXPECT_NO_THROW(text = sa::trial::result_json(judge, 0.0, {{"task", std::string("bad\xff byte")}}));
+  EXPECT_EQ(YAML::Load(text)["task"].as<std::string>(), "bad\xef\xbf\xbd byte");  // U+FFFD
 }
 
 }  // namespace

@@ -3,14 +3,16 @@
 
 #include <cstdio>
 #include <fstream>
-#include <regex>
 #include <sstream>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "sa/bench/anchors.hpp"
 #include "sa/bench/bench.hpp"
 #include "sa/tools/bench_sim.hpp"
 #include "sa/preflight/netns.hpp"
+#include "sa/tools/checks.hpp"
 #include "sa/tools/command.hpp"
 
 namespace {
@@ -29,11 +31,12 @@ std::string read_text(const std::string& path) {
   return ss.str();
 }
 
-double json_number(const std::string& json, const std::string& key) {
-  std::smatch m;
-  if (std::regex_search(json, m, std::regex("\"" + key + "\":([-0-9.eE+]+)"))) return std::stod(m[1]);
-  return 0.0;
+double json_number(const nlohmann::ordered_json& j, const char* key) {
+  const auto it = j.find(key);
+  return it != j.end() && it->is_number() ? it->get<double>() : 0.0;
 }
+
+void print_json(const nlohmann::ordered_json& j) { std::printf("%s\n", j.dump().c_str()); }
 
 // `sa bench rtt --netns`: two namespaces joined by a veth pair stand in for the two
 // hosts. The ping side runs as `ip netns exec A sa bench rtt --pong-netns B ...` (the
@@ -57,16 +60,20 @@ int run_rtt_netns(double duration, uint32_t domain, bool json) {
   const std::string out = sa::bench::capture(cmd);
   pair.remove();
   std::system(("rm -rf " + dir).c_str());
-  const auto brace = out.rfind('}');
-  const auto open = out.rfind('{', brace);
-  if (brace == std::string::npos || open == std::string::npos) {
+  // The ping side's result is its last line of output.
+  std::string last = out;
+  while (!last.empty() && (last.back() == '\n' || last.back() == ' ')) last.pop_back();
+  last = last.substr(last.rfind('\n') == std::string::npos ? 0 : last.rfind('\n') + 1);
+  nlohmann::ordered_json r = nlohmann::ordered_json::parse(last, nullptr, /*allow_exceptions=*/false);
+  if (!r.is_object()) {
     std::fprintf(stderr, "bench rtt --netns: the ping side printed no result:\n%s\n", out.c_str());
     return 1;
   }
-  const std::string r = out.substr(open, brace - open + 1);
   if (json) {
-    std::printf("%s,\"netns\":true,\"ping_address\":\"%s\",\"pong_address\":\"%s\"}\n", r.substr(0, r.size() - 1).c_str(),
-                pair.address(0).c_str(), pair.address(1).c_str());
+    r["netns"] = true;
+    r["ping_address"] = pair.address(0);
+    r["pong_address"] = pair.address(1);
+    print_json(r);
   } else {
     std::printf("round trip across two network namespaces (%s <-> %s over a veth pair, unicast peers), %.0f-byte "
                 "sample, best effort\n",
@@ -107,18 +114,22 @@ int run_rtt_secure(double duration, uint32_t domain, bool json) {
   }
   auto ratio = [](double a, double b) { return b > 0 ? a / b : 0.0; };
   if (json) {
-    std::printf(R"({"plain_p50_us":%.2f,"plain_p99_us":%.2f,"ddsperf_p50_us":%.2f,"ddsperf_p99_us":%.2f)",
-                plain.project.p50_us, plain.project.p99_us, plain.ddsperf.p50_us, plain.ddsperf.p99_us);
+    nlohmann::ordered_json j = {{"plain_p50_us", plain.project.p50_us},
+                                {"plain_p99_us", plain.project.p99_us},
+                                {"ddsperf_p50_us", plain.ddsperf.p50_us},
+                                {"ddsperf_p99_us", plain.ddsperf.p99_us}};
     for (const auto& s : runs) {
       const std::string p = s.protection;
-      std::printf(R"(,"%s_p50_us":%.2f,"%s_p99_us":%.2f,"%s_ratio_p50":%.3f,"%s_ratio_p99":%.3f,"%s_samples":%llu)",
-                  p.c_str(), s.r.project.p50_us, p.c_str(), s.r.project.p99_us, p.c_str(),
-                  ratio(s.r.project.p50_us, plain.project.p50_us), p.c_str(),
-                  ratio(s.r.project.p99_us, plain.project.p99_us), p.c_str(),
-                  static_cast<unsigned long long>(s.r.project.count));
+      j[p + "_p50_us"] = s.r.project.p50_us;
+      j[p + "_p99_us"] = s.r.project.p99_us;
+      j[p + "_ratio_p50"] = ratio(s.r.project.p50_us, plain.project.p50_us);
+      j[p + "_ratio_p99"] = ratio(s.r.project.p99_us, plain.project.p99_us);
+      j[p + "_samples"] = s.r.project.count;
     }
-    std::printf(R"(,"plain_samples":%llu,"payload_bytes":%u,"target_ratio_p50":1.3})" "\n",
-                static_cast<unsigned long long>(plain.project.count), plain.payload_bytes);
+    j["plain_samples"] = plain.project.count;
+    j["payload_bytes"] = plain.payload_bytes;
+    j["target_ratio_p50"] = 1.3;
+    print_json(j);
   } else {
     std::printf("round trip, %u-byte sample, best effort, loopback; DDS Security next to plain "
                 "(target p50 ratio <= 1.3)\n",
@@ -185,13 +196,17 @@ void setup(CLI::App& app) {
     const double r50 = r.ddsperf.p50_us > 0 ? r.project.p50_us / r.ddsperf.p50_us : 0.0;
     const double r99 = r.ddsperf.p99_us > 0 ? r.project.p99_us / r.ddsperf.p99_us : 0.0;
     if (ra->json) {
-      std::printf(
-          "{\"project_p50_us\":%.2f,\"project_p99_us\":%.2f,\"ddsperf_p50_us\":%.2f,\"ddsperf_p99_us\":%.2f,"
-          "\"ratio_p50\":%.3f,\"ratio_p99\":%.3f,\"payload_bytes\":%u,\"project_samples\":%llu,"
-          "\"project_lost\":%llu,\"ddsperf_samples\":%llu,\"project_p99_all_us\":%.2f}\n",
-          r.project.p50_us, r.project.p99_us, r.ddsperf.p50_us, r.ddsperf.p99_us, r50, r99, r.payload_bytes,
-          static_cast<unsigned long long>(r.project.count), static_cast<unsigned long long>(r.project.lost),
-          static_cast<unsigned long long>(r.ddsperf.count), r.project_all_p99_us);
+      print_json({{"project_p50_us", r.project.p50_us},
+                  {"project_p99_us", r.project.p99_us},
+                  {"ddsperf_p50_us", r.ddsperf.p50_us},
+                  {"ddsperf_p99_us", r.ddsperf.p99_us},
+                  {"ratio_p50", r50},
+                  {"ratio_p99", r99},
+                  {"payload_bytes", r.payload_bytes},
+                  {"project_samples", r.project.count},
+                  {"project_lost", r.project.lost},
+                  {"ddsperf_samples", r.ddsperf.count},
+                  {"project_p99_all_us", r.project_all_p99_us}});
     } else {
       std::printf("round trip, %u-byte sample, best effort, loopback (target ratio <= 1.5)\n", r.payload_bytes);
       std::printf("  %-10s p50 %8.1f us  p99 %8.1f us  (%llu round trips, %llu lost)\n", "sa::dds", r.project.p50_us,
@@ -223,8 +238,8 @@ void setup(CLI::App& app) {
   auto la = std::make_shared<LoopArgs>();
   auto* loop = bench->add_subcommand("loop", "Period jitter of the real-time executor at 1 kHz, next to cyclictest");
   loop->add_option("--duration", la->duration, "Seconds (default 10)");
-  loop->add_option("--fifo", la->fifo, "SCHED_FIFO priority (0: default scheduler)");
-  loop->add_option("--cpu", la->cpu, "Pin the loop to this CPU");
+  loop->add_option("--fifo", la->fifo, "SCHED_FIFO priority (0: default scheduler)")->check(sa::tools::int_in(0, 99));
+  loop->add_option("--cpu", la->cpu, "Pin the loop to this CPU (-1: no pinning)")->check(sa::tools::int_in(-1, 1023));
   loop->add_flag("--no-anchor", la->no_anchor, "Skip cyclictest");
   loop->add_flag("--json", la->json, "Machine-readable output");
   loop->callback([la] {
@@ -235,15 +250,15 @@ void setup(CLI::App& app) {
     o.anchor = !la->no_anchor;
     const auto r = sa::bench::run_loop(o);
     if (la->json) {
-      std::printf("{\"rate_hz\":1000,\"jitter_p50_us\":%.1f,\"jitter_p99_us\":%.1f,\"jitter_max_us\":%.1f,"
-                  "\"periods\":%llu,\"overruns\":%llu,\"sched_fifo\":%s",
-                  r.jitter_p50_us, r.jitter_p99_us, r.jitter_max_us, static_cast<unsigned long long>(r.periods),
-                  static_cast<unsigned long long>(r.overruns), r.fifo ? "true" : "false");
+      nlohmann::ordered_json j = {{"rate_hz", 1000},           {"jitter_p50_us", r.jitter_p50_us},
+                                  {"jitter_p99_us", r.jitter_p99_us}, {"jitter_max_us", r.jitter_max_us},
+                                  {"periods", r.periods},      {"overruns", r.overruns},
+                                  {"sched_fifo", r.fifo}};
       if (r.cyclictest_max_us) {
-        std::printf(",\"cyclictest_avg_us\":%.1f,\"cyclictest_max_us\":%.1f", *r.cyclictest_avg_us,
-                    *r.cyclictest_max_us);
+        j["cyclictest_avg_us"] = *r.cyclictest_avg_us;
+        j["cyclictest_max_us"] = *r.cyclictest_max_us;
       }
-      std::printf("}\n");
+      print_json(j);
     } else {
       std::printf("1 kHz loop, %llu periods, %s (target p99 < 100 us)\n", static_cast<unsigned long long>(r.periods),
                   r.fifo ? "SCHED_FIFO" : "default scheduler");

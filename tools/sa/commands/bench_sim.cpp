@@ -8,6 +8,7 @@
 #include <string>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "sa/common/error.hpp"
 #include "sa/sim/benchmark.hpp"
@@ -27,17 +28,22 @@ struct BenchSimArgs {
   bool json = false;
 };
 
-std::string case_json(const sim::SimBenchmarkCase& c) {
-  return fmt::format(
-      "{{\"ticks\": {}, \"us_per_tick\": {:.2f}, \"wall_us_per_tick\": {:.2f}, \"wall_us_per_tick_p99\": {:.2f}, "
-      "\"real_time_factor\": {:.1f}, \"mean_substeps\": {:.3f}, "
-      "\"controller_us_per_tick\": {:.2f}, \"real_time_factor_with_controller\": {:.1f}, \"mean_contacts\": {:.2f}, "
-      "\"contact_tick_fraction\": {:.3f}, \"final_depth_mm\": {:.3f}, \"max_penetration_um\": {:.3f}, "
-      "\"max_radial_penetration_um\": {:.3f}, \"unconverged_contact_solves\": {}, \"diverged\": {}}}",
-      c.ticks, c.us_per_tick, c.wall_us_per_tick, c.us_per_tick_p99, c.real_time_factor, c.mean_substeps,
-      c.controller_us_per_tick,
-      c.real_time_factor_with_controller, c.mean_contacts, c.contact_tick_fraction, c.final_depth * 1e3,
-      c.max_penetration * 1e6, c.max_radial_penetration * 1e6, c.unconverged_solves, c.diverged ? "true" : "false");
+nlohmann::ordered_json case_json(const sim::SimBenchmarkCase& c) {
+  return {{"ticks", c.ticks},
+          {"us_per_tick", c.us_per_tick},
+          {"wall_us_per_tick", c.wall_us_per_tick},
+          {"wall_us_per_tick_p99", c.us_per_tick_p99},
+          {"real_time_factor", c.real_time_factor},
+          {"mean_substeps", c.mean_substeps},
+          {"controller_us_per_tick", c.controller_us_per_tick},
+          {"real_time_factor_with_controller", c.real_time_factor_with_controller},
+          {"mean_contacts", c.mean_contacts},
+          {"contact_tick_fraction", c.contact_tick_fraction},
+          {"final_depth_mm", c.final_depth * 1e3},
+          {"max_penetration_um", c.max_penetration * 1e6},
+          {"max_radial_penetration_um", c.max_radial_penetration * 1e6},
+          {"unconverged_contact_solves", c.unconverged_solves},
+          {"diverged", c.diverged}};
 }
 
 void run(const BenchSimArgs& a) {
@@ -65,16 +71,23 @@ void run(const BenchSimArgs& a) {
   if (o.scene.contact.solver == sim::ContactSolver::kOdeJoints) o.scene.gripper.compliant = false;
   const sim::SimBenchmarkResult r = sim::run_sim_benchmark(task, o);
   if (a.json) {
-    std::printf("{\"task\": \"%s\", \"solver\": \"%s\", \"contacts\": \"%s\", \"substeps\": %d, \"contact_substeps\": %d, \"max_substeps\": %d, "
-                "\"control_period_ms\": %.3f, "
-                "\"free_motion\": %s, \"insertion\": %s, "
-                "\"anchor\": {\"what\": \"bare ODE arm + %d contact joints, one step per tick\", "
-                "\"dWorldStep_us_per_tick\": %.2f, \"dWorldQuickStep_us_per_tick\": %.2f}, "
-                "\"insertion_over_anchor\": %.2f}\n",
-                r.task.c_str(), r.solver.c_str(), std::string(sim::to_string(o.scene.contact.solver)).c_str(), r.substeps, st.contact_substeps, st.max_substeps,
-                1e3 * st.control_period, case_json(r.free_motion).c_str(), case_json(r.insertion).c_str(), r.anchor.contacts,
-                r.anchor.step_us_per_tick, r.anchor.quickstep_us_per_tick,
-                r.insertion.us_per_tick / r.anchor.step_us_per_tick);
+    // The task may be a path: the library escapes it.
+    const nlohmann::ordered_json j = {
+        {"task", r.task},
+        {"solver", r.solver},
+        {"contacts", std::string(sim::to_string(o.scene.contact.solver))},
+        {"substeps", r.substeps},
+        {"contact_substeps", st.contact_substeps},
+        {"max_substeps", st.max_substeps},
+        {"control_period_ms", 1e3 * st.control_period},
+        {"free_motion", case_json(r.free_motion)},
+        {"insertion", case_json(r.insertion)},
+        {"anchor",
+         {{"what", fmt::format("bare ODE arm + {} contact joints, one step per tick", r.anchor.contacts)},
+          {"dWorldStep_us_per_tick", r.anchor.step_us_per_tick},
+          {"dWorldQuickStep_us_per_tick", r.anchor.quickstep_us_per_tick}}},
+        {"insertion_over_anchor", r.insertion.us_per_tick / r.anchor.step_us_per_tick}};
+    std::printf("%s\n", j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace).c_str());
   } else {
     std::printf("follower simulator, task %s, %s, %s contacts, substeps per 1 ms tick: %d free, %d in contact, up to %d "
                 "at impacts; %.1f s per case\n",

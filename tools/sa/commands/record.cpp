@@ -7,6 +7,8 @@
 #include <random>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "sa/common/key_values.hpp"
 #include "sa/dds/endpoint.hpp"
 #include "sa/dds/topic_registry.hpp"
@@ -110,15 +112,16 @@ int run_record(const RecordArgs& a) {
       last_t = now;
       const double t = static_cast<double>(now - t0) * 1e-9;
       if (a.progress_json) {
-        std::printf("{\"t_s\": %.3f, \"received\": %llu, \"written\": %llu, \"flushed\": %llu, "
-                    "\"staged_flushed\": %llu, \"episode_open\": %s, \"lost\": %llu, "
-                    "\"dropped\": %llu, \"file_bytes\": %llu}\n",
-                    t, static_cast<unsigned long long>(s.received),
-                    static_cast<unsigned long long>(s.writer.messages_written),
-                    static_cast<unsigned long long>(s.writer.flushed_messages),
-                    static_cast<unsigned long long>(s.writer.staged_flushed), s.episode_open ? "true" : "false",
-                    static_cast<unsigned long long>(s.lost), static_cast<unsigned long long>(s.dropped),
-                    static_cast<unsigned long long>(s.writer.file_bytes));
+        const nlohmann::ordered_json j = {{"t_s", t},
+                                          {"received", s.received},
+                                          {"written", s.writer.messages_written},
+                                          {"flushed", s.writer.flushed_messages},
+                                          {"staged_flushed", s.writer.staged_flushed},
+                                          {"episode_open", s.episode_open},
+                                          {"lost", s.lost},
+                                          {"dropped", s.dropped},
+                                          {"file_bytes", s.writer.file_bytes}};
+        std::printf("%s\n", j.dump().c_str());
         std::fflush(stdout);
       } else if (!a.quiet) {
         std::string ep = s.episode_open ? " | episode " + std::to_string(s.episodes) + " open " +

@@ -12,6 +12,8 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <nlohmann/json.hpp>
+
 #include "sa/common/error.hpp"
 #include "sa/robot_model/robot_model.hpp"
 #include "sa/robot_model/tool.hpp"
@@ -57,17 +59,17 @@ rm::Vector7 parse_vector7(const std::string& text, const std::string& option, co
 }
 
 template <typename Vec>
-std::string json_array(const Vec& v) {
-  std::string s = "[";
-  for (Eigen::Index i = 0; i < v.size(); ++i) s += fmt::format("{}{}", i ? "," : "", v[i]);
-  return s + "]";
+nlohmann::ordered_json json_array(const Vec& v) {
+  nlohmann::ordered_json a = nlohmann::ordered_json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v[i]);
+  return a;
 }
 
 template <typename Mat>
-std::string json_rows(const Mat& m) {
-  std::string s = "[";
-  for (Eigen::Index r = 0; r < m.rows(); ++r) s += (r ? ",\n    " : "\n    ") + json_array(m.row(r));
-  return s + "]";
+nlohmann::ordered_json json_rows(const Mat& m) {
+  nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+  for (Eigen::Index r = 0; r < m.rows(); ++r) rows.push_back(json_array(m.row(r)));
+  return rows;
 }
 
 template <typename Vec>
@@ -109,13 +111,17 @@ void run_model(const ModelOptions& o) {
   const Eigen::Vector4d xyzw = quat.coeffs();  // Eigen stores (x, y, z, w)
 
   if (o.json) {
-    std::string s = "{\n";
-    s += fmt::format("  \"q\": {},\n  \"dq\": {},\n", json_array(q), json_array(dq));
-    s += fmt::format("  \"tool\": \"{}\",\n  \"payload\": \"{}\",\n", o.tool, o.payload);
-    s += fmt::format("  \"position\": {},\n  \"quaternion\": {},\n", json_array(p), json_array(xyzw));
-    s += fmt::format("  \"jacobian\": {},\n", json_rows(d.J_O));
-    s += fmt::format("  \"M\": {},\n", json_rows(d.M));
-    s += fmt::format("  \"c\": {},\n  \"g\": {}\n}}\n", json_array(d.c), json_array(d.g));
+    const nlohmann::ordered_json j = {{"q", json_array(q)},
+                                      {"dq", json_array(dq)},
+                                      {"tool", o.tool},
+                                      {"payload", o.payload},
+                                      {"position", json_array(p)},
+                                      {"quaternion", json_array(xyzw)},
+                                      {"jacobian", json_rows(d.J_O)},
+                                      {"M", json_rows(d.M)},
+                                      {"c", json_array(d.c)},
+                                      {"g", json_array(d.g)}};
+    const std::string s = j.dump(2) + "\n";
     std::fputs(s.c_str(), stdout);
     sa::tools::set_exit_code(0);
     return;

@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -23,28 +24,40 @@ std::string num(double x, int prec = 3) {
   return b;
 }
 
-std::string stats_json(const Stats& s) {
-  std::ostringstream o;
-  o << "{\"n\": " << s.n << ", \"successes\": " << s.successes << ", \"success_rate\": " << num(s.success_rate, 4)
-    << ", \"sr_ci95_low\": " << num(s.sr_ci_low, 4) << ", \"sr_ci95_high\": " << num(s.sr_ci_high, 4)
-    << ", \"n_move\": " << s.n_move << ", \"t_move_mean_s\": " << num(s.t_move_mean)
-    << ", \"t_move_median_s\": " << num(s.t_move_median) << ", \"n_insert\": " << s.n_insert
-    << ", \"t_insert_mean_s\": " << num(s.t_insert_mean) << ", \"t_insert_median_s\": " << num(s.t_insert_median)
-    << ", \"t_insert_q1_s\": " << num(s.t_insert_q1) << ", \"t_insert_q3_s\": " << num(s.t_insert_q3)
-    << ", \"t_entire_mean_s\": " << num(s.t_entire_mean) << ", \"t_entire_median_s\": " << num(s.t_entire_median)
-    << ", \"t_entire_q1_s\": " << num(s.t_entire_q1) << ", \"t_entire_q3_s\": " << num(s.t_entire_q3)
-    << ", \"efficiency_per_min\": " << num(s.efficiency, 4) << "}";
-  return o.str();
+// A statistic rounded to `prec` decimals; negative values mean "none" (null).
+nlohmann::ordered_json value(double x, int prec = 3) {
+  if (x < 0) return nullptr;
+  const double scale = std::pow(10.0, prec);
+  return std::round(x * scale) / scale;
 }
 
-std::string group_json(const std::map<std::string, Stats>& g) {
-  std::string s = "{";
-  bool first = true;
-  for (const auto& [k, v] : g) {
-    s += (first ? "\n    \"" : ",\n    \"") + k + "\": " + stats_json(v);
-    first = false;
-  }
-  return s + "\n  }";
+nlohmann::ordered_json stats_json(const Stats& s) {
+  return {{"n", s.n},
+          {"successes", s.successes},
+          {"success_rate", value(s.success_rate, 4)},
+          {"sr_ci95_low", value(s.sr_ci_low, 4)},
+          {"sr_ci95_high", value(s.sr_ci_high, 4)},
+          {"n_move", s.n_move},
+          {"t_move_mean_s", value(s.t_move_mean)},
+          {"t_move_median_s", value(s.t_move_median)},
+          {"n_insert", s.n_insert},
+          {"t_insert_mean_s", value(s.t_insert_mean)},
+          {"t_insert_median_s", value(s.t_insert_median)},
+          {"t_insert_q1_s", value(s.t_insert_q1)},
+          {"t_insert_q3_s", value(s.t_insert_q3)},
+          {"t_entire_mean_s", value(s.t_entire_mean)},
+          {"t_entire_median_s", value(s.t_entire_median)},
+          {"t_entire_q1_s", value(s.t_entire_q1)},
+          {"t_entire_q3_s", value(s.t_entire_q3)},
+          {"efficiency_per_min", value(s.efficiency, 4)}};
+}
+
+// Group keys ("C|shared") are written as the library escapes them: a task given as a path
+// may hold quotes or backslashes.
+nlohmann::ordered_json group_json(const std::map<std::string, Stats>& g) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::object();
+  for (const auto& [k, v] : g) j[k] = stats_json(v);
+  return j;
 }
 
 std::string fmt_time(double median, double q1, double q3) {
@@ -130,16 +143,17 @@ std::string write_report(const std::string& out_dir, const StudyConfig& config, 
   }
 
   {
-    std::ofstream j(out_dir + "/summary.json");
-    j << "{\n  \"trials\": " << rows.size() << ",\n  \"time_limit_s\": " << limit
-      << ",\n  \"by_method\": " << group_json(by_m) << ",\n  \"by_task_method\": " << group_json(by_tm)
-      << ",\n  \"by_level_method\": " << group_json(by_lm) << ",\n  \"by_method_task_level\": " << group_json(by_mtl);
+    nlohmann::ordered_json j = {{"trials", rows.size()},
+                                {"time_limit_s", limit},
+                                {"by_method", group_json(by_m)},
+                                {"by_task_method", group_json(by_tm)},
+                                {"by_level_method", group_json(by_lm)},
+                                {"by_method_task_level", group_json(by_mtl)}};
     if (outcome) {
-      j << ",\n  \"run\": {\"planned\": " << outcome->planned << ", \"ran\": " << outcome->ran
-        << ", \"skipped\": " << outcome->skipped << ", \"wall_s\": " << num(outcome->wall_s, 1)
-        << ", \"sim_s\": " << num(outcome->sim_s, 1) << "}";
+      j["run"] = {{"planned", outcome->planned}, {"ran", outcome->ran}, {"skipped", outcome->skipped},
+                  {"wall_s", value(outcome->wall_s, 1)}, {"sim_s", value(outcome->sim_s, 1)}};
     }
-    j << "\n}\n";
+    std::ofstream(out_dir + "/summary.json") << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
   }
 
   // Paired tests (scipy) into paired_tests.json, plots (matplotlib) from summary.json and trials.csv.

@@ -162,11 +162,14 @@ StudyOutcome run_study(const StudyRun& run) {
         int st = 0;
         waitpid(w.pid, &st, 0);
         w.pid = -1;
-        const auto brace = w.output.rfind('{');
+        // `sa trial --json` prints the result as its last line (a label may hold '{').
+        std::string last = w.output;
+        while (!last.empty() && last.back() == '\n') last.pop_back();
+        last = last.substr(last.rfind('\n') == std::string::npos ? 0 : last.rfind('\n') + 1);
         std::optional<TrialResult> r;
-        if (WIFEXITED(st) && WEXITSTATUS(st) == 0 && brace != std::string::npos) {
+        if (WIFEXITED(st) && WEXITSTATUS(st) == 0 && !last.empty()) {
           try {
-            r = parse_trial_json(w.output.substr(brace));
+            r = parse_trial_json(last);
           } catch (const std::exception& e) {
             std::fprintf(stderr, "\ntrial %s: %s\n", w.trial->key().c_str(), e.what());
           }

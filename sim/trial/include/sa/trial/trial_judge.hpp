@@ -11,6 +11,7 @@
 // first contact near the hole (reported by state understanding), t_insert from there
 // to success. Alongside, what a reviewer asks of a failed trial: did the peg ever enter
 // the bore, how often did it jam, how long was the skill on (and on outside the bore).
+#include <map>
 #include <string>
 
 namespace sa::trial {
@@ -78,5 +79,12 @@ class TrialJudge {
   double over_force_s_ = 0.0;
   double jammed_s_ = 0.0;            // current jammed stretch
 };
+
+// The trial's result as one JSON object (what `sa trial --json` prints and the study
+// reads): success, failure_reason, t_move_s, t_insert_s (null before they happen),
+// t_entire_s, max_contact_force_n, final_depth_mm, sim_time_s, wall_time_s, entered_bore,
+// jam_count, eta_active_s, eta_active_outside_bore_s, max_penetration_mm, safety_cause,
+// then every non-empty label (task, method, ...) as a string, escaped by the JSON library.
+std::string result_json(const TrialJudge& judge, double wall_time_s, const std::map<std::string, std::string>& labels);
 
 }  // namespace sa::trial
