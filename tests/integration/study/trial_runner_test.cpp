@@ -3,15 +3,18 @@
 
 #include <gtest/gtest.h>
 
-#include <regex>
+#include <nlohmann/json.hpp>
 
 namespace {
 
 using sa::study::run_trial;
 using sa::study::TrialSpec;
 
-std::string without_wall_time(const std::string& json) {
-  return std::regex_replace(json, std::regex("\"wall_time_s\": [0-9.]+"), "");
+// The result without its one machine-dependent field.
+nlohmann::json without_wall_time(const std::string& json) {
+  nlohmann::json j = nlohmann::json::parse(json);
+  j.erase("wall_time_s");
+  return j;
 }
 
 TEST(TrialRunner, SameSeedSameResult) {
@@ -39,7 +42,7 @@ TEST(TrialRunner, ATimeoutOnTheSurfaceIsReportedAsNeverEntered) {
   const auto r = run_trial(s);
   EXPECT_FALSE(r.success);
   EXPECT_EQ(r.failure_reason, "never_entered");
-  EXPECT_EQ(r.json.find("\"entered_bore\": true"), std::string::npos) << r.json;
+  EXPECT_EQ(nlohmann::json::parse(r.json).at("entered_bore"), false) << r.json;
   EXPECT_DOUBLE_EQ(r.t_entire_s, 3.0);
   EXPECT_NEAR(r.sim_time_s, 3.0, 0.01);
 }
@@ -54,7 +57,7 @@ TEST(TrialRunner, SafetyViolationIsReportedAsSuch) {
   const auto r = run_trial(s);
   EXPECT_FALSE(r.success);
   EXPECT_EQ(r.failure_reason, "safety_stop");
-  EXPECT_NE(r.json.find("\"safety_cause\": \"follower_stop\""), std::string::npos) << r.json;
+  EXPECT_EQ(nlohmann::json::parse(r.json).at("safety_cause"), "follower_stop") << r.json;
   EXPECT_LT(r.sim_time_s, 20.0);
   EXPECT_EQ(r.t_entire_s, 20.0) << "failed trials count as the time limit";
 }

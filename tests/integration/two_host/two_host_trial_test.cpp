@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <nlohmann/json.hpp>
+
 #include "two_host_support.hpp"
 
 namespace {
@@ -116,7 +118,7 @@ void run_trial(const preflight::NetnsPair& pair, const std::string& method, uint
                                                     rec.follower_js.front().sample.header.stamp_ns);
   // The trial may end early (a success, or a judged failure on an overloaded machine):
   // the stream must cover the trial as the follower host judged it, and a few seconds.
-  const double sim_s = std::stod(json.substr(json.find("\"sim_time_s\": ") + 14));
+  const double sim_s = nlohmann::json::parse(json).at("sim_time_s").get<double>();
   EXPECT_GT(sim_s, 2.0) << json;
   EXPECT_GT(span_s, 0.8 * sim_s) << json;
   EXPECT_GT(static_cast<double>(rec.follower_js.size()), 0.5 * 1000 * span_s);
