@@ -102,7 +102,7 @@ CLI::Validator positive_seconds() {
         if (!parse_number(s, v) || !(v > 0)) return fmt::format("'{}' must be a finite number of seconds > 0", s);
         return {};
       },
-      "SECONDS > 0");
+      "");  // the help already says seconds
 }
 
 CLI::Validator known_task() { return CLI::Validator([](std::string& s) { return check_task(s); }, "TASK"); }

@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "logger_test_util.hpp"
 #include "sa/dds/endpoint.hpp"
 #include "sa/dds/topic_registry.hpp"
@@ -59,10 +61,11 @@ std::string last_line(const fs::path& out) {
   return s.substr(start == std::string::npos ? 0 : start + 1, end - (start == std::string::npos ? 0 : start + 1));
 }
 
-uint64_t field(const std::string& line, const std::string& key) {
-  const size_t at = line.find("\"" + key + "\": ");
-  if (at == std::string::npos) return 0;
-  return std::stoull(line.substr(at + key.size() + 4));
+// A count of a JSON object (a progress line, recover --json); 0 if absent or unreadable.
+uint64_t field(const std::string& json, const std::string& key) {
+  const nlohmann::json j = nlohmann::json::parse(json, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object() || !j.contains(key) || !j[key].is_number_unsigned()) return 0;
+  return j[key].get<uint64_t>();
 }
 
 // Messages in the complete chunks of a file without a summary (what a crash left).
