@@ -1,9 +1,15 @@
 # One peg-in-hole trial with a simulated operator: the whole SharedAssembly graph.
-# `sa trial` runs it in lockstep; `sa demo` runs it in real time, one process per
-# component, over DDS. Methods: unilateral | bilateral | shared (by parameter only).
+# `sa trial` runs it in lockstep; `sa demo` runs it in real time over DDS, laid out as
+# the two PCs run it: a leader process and a follower process, each one real-time thread
+# stepping its 1 kHz components in tick order (Cyclone's local delivery between them),
+# and the rest (operator, trial monitor, cameras, scene, logger) in their own processes
+# on the default scheduler. Methods: unilateral | bilateral | shared (by parameter only).
 name: sim_trial
 description: simulated operator, leader arm and controllers, ODE follower, shared autonomy, trial monitor
 executor: ${executor}
+# Real-time processes: loops at SCHED_FIFO 80 where permitted (one line says when not),
+# memory locked and prefaulted; the leader's loop on CPU 0, the follower's on CPU 1.
+realtime: {priority: 80, lock_memory: true}
 vars:
   task: C
   method: shared
@@ -26,45 +32,41 @@ vars:
   camera_width: "640"
   camera_height: "480"
 processes:
-  - name: follower_sim
+  # The leader PC's loop: arm (simulated) -> leader controller.
+  - name: leader
     restart: on-failure
+    cpus: [0]
+    components:
+      - type: leader_sim
+        params: {task: "${task}", start: {offset_mm: [-30, 40, 60]}, sensing: {seed: "${seed}"}}
+      - type: leader_control
+        params: {task: "${task}", mode: "${method}"}
+  # The follower PC's loop: arm (simulated) -> state understanding -> allocator -> skill
+  # -> follower controller.
+  - name: follower
+    restart: on-failure
+    cpus: [1]
     components:
       - type: follower_sim
         params: {task: "${task}", start: {offset_mm: [-30, 40, 60]}, sensing: {seed: "${seed}"},
                  stepper: {contact_substeps: "${contact_substeps}"}, contact_solver: "${contact_solver}"}
-  - name: leader_sim
-    restart: on-failure
-    components:
-      - type: leader_sim
-        params: {task: "${task}", start: {offset_mm: [-30, 40, 60]}, sensing: {seed: "${seed}"}}
+      - type: state_understanding
+      - type: autonomy_allocator
+        params: {policy: "${allocator_policy}"}
+      - type: skill_library
+      - type: follower_control
+        params: {task: "${task}", mode: "${method}", force_limit_n: "${force_limit_n}"}
+  # The simulated person: perception and hand, not a real-time part of either PC.
   - name: operator
-    depends_on: [leader_sim, follower_sim]
+    realtime: false
+    depends_on: [leader, follower]
     components:
       - type: operator
         params: {task: "${task}", mode: "${method}", level: "${operator}", participant: "${participant}",
                  seed: "${seed}", study_seed: "${study_seed}"}
-  - name: leader_control
-    restart: on-failure
-    components:
-      - type: leader_control
-        params: {task: "${task}", mode: "${method}"}
-  - name: follower_control
-    restart: on-failure
-    components:
-      - type: follower_control
-        params: {task: "${task}", mode: "${method}", force_limit_n: "${force_limit_n}"}
-  - name: state_understanding
-    components:
-      - type: state_understanding
-  - name: autonomy_allocator
-    components:
-      - type: autonomy_allocator
-        params: {policy: "${allocator_policy}"}
-  - name: skill_library
-    components:
-      - type: skill_library
   - name: trial_monitor
-    depends_on: [follower_sim, leader_sim]
+    realtime: false
+    depends_on: [follower, leader]
     components:
       - type: trial_monitor
         params: {time_limit_s: "${time_limit_s}", contact_force_limit_n: "${force_limit_n}", result_file: "${result_file}",
@@ -75,7 +77,8 @@ processes:
   # the original set-up) at 30 fps, and the logger with every project topic.
   - name: camera_relay
     enabled: ${recording}
-    depends_on: [follower_sim]
+    realtime: false
+    depends_on: [follower]
     components:
       - type: camera_relay
         rate_hz: 30
@@ -87,11 +90,13 @@ processes:
   # The 3D view (URDF attachment, sa/tf, sa/scene) in every recording.
   - name: scene
     enabled: ${recording}
-    depends_on: [follower_sim]
+    realtime: false
+    depends_on: [follower]
     components:
       - type: scene_publisher
   - name: logger
     enabled: ${recording}
+    realtime: false
     components:
       - type: logger
         params: {out: "${record}", cameras: [left, right]}

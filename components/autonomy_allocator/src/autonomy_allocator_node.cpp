@@ -61,6 +61,8 @@ class AutonomyAllocatorNode final : public runtime::Component {
     last_target_ = 0.0;
   }
 
+  runtime::TickStage tick_stage() const override { return runtime::TickStage::allocator; }
+
   void step(const runtime::TickInfo& t) noexcept override {
     const int64_t now = t.now_ns;
     command_in_.take_each([&](const sa_msg_Command& c, const dds_sample_info_t&) { handle_command(c, now); });

@@ -77,6 +77,8 @@ class FollowerControlNode final : public runtime::Component {
                    c.tdpa.enabled ? "on" : "off", link_.config().active() ? "on" : "off");
   }
 
+  runtime::TickStage tick_stage() const override { return runtime::TickStage::control; }
+
   void step(const runtime::TickInfo& t) noexcept override {
     if (robot_->read_state(state_)) have_state_ = true;
     if (!have_state_) return;  // nothing to control yet

@@ -49,6 +49,8 @@ class HandInputNode final : public runtime::Component {
     last_key_ns_ = -1;
   }
 
+  runtime::TickStage tick_stage() const override { return runtime::TickStage::operator_input; }
+
   void step(const runtime::TickInfo& tick) noexcept override {
     sa_msg_TaskDescription task{};
     if (task_in_.take_latest(task) > 0) set_task(task);

@@ -55,6 +55,8 @@ class LeaderControlNode final : public runtime::Component {
                                               : "on (tilt)");
   }
 
+  runtime::TickStage tick_stage() const override { return runtime::TickStage::control; }
+
   void step(const runtime::TickInfo& t) noexcept override {
     if (robot_->read_state(state_)) have_state_ = true;
     if (!have_state_) return;

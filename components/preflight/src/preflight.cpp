@@ -183,9 +183,12 @@ CheckItem check_realtime(const runtime::DeploymentSpec& d, const runtime::Realti
                 (d.fifo_priority > 0 ? "; loops run at priority " + std::to_string(d.fifo_priority)
                                      : "; the deployment does not ask for it (realtime: {priority: 0})");
   } else {
-    it.verdict = Verdict::warn;
-    it.detail = "SCHED_FIFO not permitted, " + k + (d.fifo_priority > 0 ? "; loops fall back to the default scheduler"
-                                                                         : "") +
+    // A deployment with realtime: {required: true} would refuse to run its loops: say so first.
+    const bool refused = d.realtime_required && d.fifo_priority > 0;
+    it.verdict = refused ? Verdict::fail : Verdict::warn;
+    it.detail = "SCHED_FIFO not permitted, " + k +
+                (refused ? "; the deployment requires it (realtime: required: true)"
+                         : d.fifo_priority > 0 ? "; loops fall back to the default scheduler" : "") +
                 "; allow it with `rtprio 99` in /etc/security/limits.d/ (group of the user) or CAP_SYS_NICE";
   }
   return it;

@@ -11,6 +11,19 @@ namespace sa::runtime {
 
 std::string_view to_string(ExecutorKind k) { return k == ExecutorKind::lockstep ? "lockstep" : "realtime"; }
 
+std::string_view to_string(TickStage s) {
+  switch (s) {
+    case TickStage::sensing: return "sensing";
+    case TickStage::operator_input: return "operator input";
+    case TickStage::state_understanding: return "state understanding";
+    case TickStage::allocator: return "allocator";
+    case TickStage::skill: return "skill";
+    case TickStage::control: return "control";
+    case TickStage::observer: return "observer";
+  }
+  return "?";
+}
+
 const std::string& run_token() {
   static const std::string token = [] {
     const char* t = std::getenv("SA_RUN_TOKEN");

@@ -107,6 +107,12 @@ RestartPolicy parse_restart(const YAML::Node& n, const std::string& file) {
   fail(n, file, "restart: '" + s + "' must be one of: never, on-failure, always");
 }
 
+bool flag(const YAML::Node& n, const std::string& file, const std::string& what) {
+  bool on = false;
+  if (!n.IsScalar() || !YAML::convert<bool>::decode(n, on)) fail(n, file, what + " must be true or false");
+  return on;
+}
+
 template <class T>
 T number(const YAML::Node& n, const std::string& file, const std::string& what) {
   try {
@@ -114,6 +120,13 @@ T number(const YAML::Node& n, const std::string& file, const std::string& what) 
   } catch (const YAML::Exception&) {
     fail(n, file, what + " must be a number");
   }
+}
+
+std::vector<int> parse_cpus(const YAML::Node& n, const std::string& file) {
+  if (!n.IsSequence()) fail(n, file, "cpus must be a list of CPU numbers, e.g. [1]");
+  std::vector<int> out;
+  for (const auto& c : n) out.push_back(number<int>(c, file, "cpu"));
+  return out;
 }
 
 }  // namespace
@@ -236,10 +249,18 @@ DeploymentSpec parse_deployment(const std::string& raw_text, const std::string& 
     }
   }
   if (const YAML::Node rt = root["realtime"]) {
-    check_keys(rt, file, "realtime", {"priority", "cpus"});
+    check_keys(rt, file, "realtime", {"priority", "cpus", "lock_memory", "required", "deadline_miss_budget"});
     if (rt["priority"]) d.fifo_priority = number<int>(rt["priority"], file, "priority");
     if (rt["cpus"]) {
       for (const auto& c : rt["cpus"]) d.cpus.push_back(number<int>(c, file, "cpu"));
+    }
+    if (rt["lock_memory"]) d.lock_memory = flag(rt["lock_memory"], file, "lock_memory");
+    if (rt["required"]) d.realtime_required = flag(rt["required"], file, "required");
+    if (rt["deadline_miss_budget"]) {
+      d.deadline_miss_budget = number<double>(rt["deadline_miss_budget"], file, "deadline_miss_budget");
+      if (!(d.deadline_miss_budget >= 0 && d.deadline_miss_budget <= 1)) {
+        fail(rt["deadline_miss_budget"], file, "deadline_miss_budget must be a fraction of ticks in [0, 1]");
+      }
     }
   }
   d.qos_overrides = parse_qos_overrides(root["qos_overrides"], file);
@@ -291,7 +312,7 @@ DeploymentSpec parse_deployment(const std::string& raw_text, const std::string& 
   for (const auto& p : procs) {
     if (!p.IsMap()) fail(p, file, "a process must be a map (name:, components:)");
     check_keys(p, file, "a process", {"name", "host", "components", "restart", "max_restarts", "restart_backoff_s",
-                                      "heartbeat_timeout_s", "depends_on", "enabled"});
+                                      "heartbeat_timeout_s", "depends_on", "enabled", "realtime", "cpus"});
     // enabled: false (usually through a variable) leaves the process out of the graph, e.g.
     // the camera relay and logger of a trial that is not recorded.
     if (p["enabled"]) {
@@ -334,6 +355,8 @@ DeploymentSpec parse_deployment(const std::string& raw_text, const std::string& 
         fail(p["heartbeat_timeout_s"], file, "heartbeat_timeout_s must be 0 (off) or in [2, 3600] s");
       }
     }
+    if (p["realtime"]) ps.realtime = flag(p["realtime"], file, "realtime");
+    if (p["cpus"]) ps.cpus = parse_cpus(p["cpus"], file);
     if (p["depends_on"]) {
       for (const auto& dep : p["depends_on"]) ps.depends_on.push_back(scalar(dep, file, "depends_on"));
     }

@@ -1,14 +1,22 @@
 #include "sa/runtime/executor.hpp"
 
+#include <malloc.h>
 #include <pthread.h>
 #include <sched.h>
+#include <sys/mman.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <latch>
 #include <thread>
 
 #include <spdlog/spdlog.h>
+
+#include "sa/common/error.hpp"
 
 namespace sa::runtime {
 namespace {
@@ -26,26 +34,98 @@ void sleep_until_monotonic(int64_t t_ns) noexcept {
   }
 }
 
-void apply_thread_policy(const RealtimeOptions& o, int index, const std::string& label) {
+int64_t locked_kib() {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("VmLck:", 0) == 0) return std::strtoll(line.c_str() + 6, nullptr, 10);
+  }
+  return 0;
+}
+
+// Touches every page of a stack frame this size, so the loop's own stack never faults.
+[[gnu::noinline]] void prefault_stack() noexcept {
+  volatile unsigned char frame[kPrefaultStackBytes];
+  for (size_t i = 0; i < sizeof(frame); i += 4096) frame[i] = 0;
+}
+
+std::string cpu_list(uint64_t mask) {
+  std::string out;
+  for (int c = 0; c < 64; ++c) {
+    if (mask & (uint64_t{1} << c)) out += (out.empty() ? "" : ",") + std::to_string(c);
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string RealtimeSetup::summary() const {
+  std::string s = memory_locked ? "memory locked (" + std::to_string(locked_kib) + " kB)" : "memory not locked";
+  s += fifo ? ", SCHED_FIFO " + std::to_string(priority) : ", default scheduler";
+  s += cpu_mask ? ", CPUs " + cpu_list(cpu_mask) : "";
+  for (const auto& r : refused) s += "; " + r;
+  return s;
+}
+
+RealtimeSetup prepare_realtime_process(const RealtimeOptions& o) {
+  RealtimeSetup s;
+  if (!o.lock_memory) return s;
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+    s.refused.push_back(std::string("mlockall not permitted (") + std::strerror(errno) + ")");
+    return s;
+  }
+  // Freed memory stays in the (locked) heap instead of going back to the kernel, and large
+  // blocks come from it instead of fresh mmaps that would fault on first touch.
+  mallopt(M_TRIM_THRESHOLD, -1);
+  mallopt(M_MMAP_MAX, 0);
+  if (void* heap = std::malloc(kPrefaultHeapBytes)) {
+    std::memset(heap, 0, kPrefaultHeapBytes);
+    std::free(heap);
+  }
+  s.memory_locked = true;
+  s.locked_kib = locked_kib();
+  return s;
+}
+
+void prepare_realtime_thread(const RealtimeOptions& o, int index, RealtimeSetup& s) noexcept {
   if (o.fifo_priority > 0) {
     sched_param sp{};
     sp.sched_priority = o.fifo_priority;
     const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
-    if (rc != 0) {
-      spdlog::warn("{}: SCHED_FIFO priority {} not permitted ({}); running with the default scheduler", label,
-                   o.fifo_priority, std::strerror(rc));
+    if (rc == 0) {
+      s.fifo = true;
+      s.priority = o.fifo_priority;
+    } else {
+      s.refused.push_back("SCHED_FIFO priority " + std::to_string(o.fifo_priority) + " not permitted (" +
+                          std::strerror(rc) + ")");
     }
   }
   if (!o.cpus.empty()) {
+    const int cpu = o.cpus[static_cast<size_t>(index) % o.cpus.size()];
     cpu_set_t set;
     CPU_ZERO(&set);
-    CPU_SET(o.cpus[static_cast<size_t>(index) % o.cpus.size()], &set);
+    if (cpu >= 0 && cpu < CPU_SETSIZE) CPU_SET(cpu, &set);
     const int rc = pthread_setaffinity_np(pthread_self(), sizeof(set), &set);
-    if (rc != 0) spdlog::warn("{}: CPU pinning failed ({})", label, std::strerror(rc));
+    if (rc != 0) s.refused.push_back("CPU " + std::to_string(cpu) + " not available (" + std::strerror(rc) + ")");
   }
+  cpu_set_t got;
+  CPU_ZERO(&got);
+  if (pthread_getaffinity_np(pthread_self(), sizeof(got), &got) == 0) {
+    s.cpu_mask = 0;
+    for (int c = 0; c < 64; ++c) {
+      if (CPU_ISSET(c, &got)) s.cpu_mask |= uint64_t{1} << c;
+    }
+  }
+  if (o.lock_memory && s.memory_locked) prefault_stack();
 }
 
-}  // namespace
+void enforce_realtime(const RealtimeOptions& o, const RealtimeSetup& s) {
+  if (!o.required || s.refused.empty()) return;
+  std::string why;
+  for (const auto& r : s.refused) why += (why.empty() ? "" : "; ") + r;
+  throw RuntimeError("real-time set-up required (realtime: required: true) but " + why +
+                     ": run as root, or grant CAP_SYS_NICE and CAP_IPC_LOCK (or rtprio/memlock limits)");
+}
 
 RealtimeCapabilities probe_realtime_capabilities() {
   RealtimeCapabilities c;
@@ -64,10 +144,22 @@ RealtimeCapabilities probe_realtime_capabilities() {
 
 RealtimeExecutor::RealtimeExecutor(StopToken& stop, RealtimeOptions options) : stop_(stop), options_(std::move(options)) {}
 
+namespace {
+
+// Inserts after every runner of the same or an earlier stage: stage order, then order added.
+void insert_in_stage_order(std::vector<ComponentRunner*>& v, ComponentRunner* r) {
+  const auto at = std::upper_bound(v.begin(), v.end(), r, [](const ComponentRunner* a, const ComponentRunner* b) {
+    return a->tick_stage() < b->tick_stage();
+  });
+  v.insert(at, r);
+}
+
+}  // namespace
+
 void RealtimeExecutor::add(ComponentRunner& runner) {
   for (auto& g : groups_) {
     if (g.period_ns == runner.period_ns()) {
-      g.runners.push_back(&runner);
+      insert_in_stage_order(g.runners, &runner);
       return;
     }
   }
@@ -75,15 +167,60 @@ void RealtimeExecutor::add(ComponentRunner& runner) {
 }
 
 void RealtimeExecutor::run() {
+  const RealtimeSetup process = prepare_realtime_process(options_);
+  setups_.assign(groups_.size(), process);
+  // Every loop thread applies its set-up, then waits until all have: a required set-up
+  // that was refused ends the run before any component steps.
+  std::latch ready(static_cast<std::ptrdiff_t>(groups_.size()));
+  std::atomic<bool> go{false};
   std::vector<std::thread> threads;
   for (size_t i = 0; i < groups_.size(); ++i) {
-    threads.emplace_back([this, i] { run_group(groups_[i], static_cast<int>(i)); });
+    threads.emplace_back([this, i, &ready, &go] {
+      prepare_realtime_thread(options_, static_cast<int>(i), setups_[i]);
+      ready.count_down();
+      go.wait(false);
+      if (!stop_.requested()) run_group(groups_[i]);
+    });
   }
+  ready.wait();
+  std::vector<std::string> refused;
+  for (const auto& s : setups_) {
+    for (const auto& r : s.refused) {
+      if (std::find(refused.begin(), refused.end(), r) == refused.end()) refused.push_back(r);
+    }
+  }
+  RealtimeSetup all = setups_.empty() ? process : setups_.front();
+  all.refused = refused;
+  std::string failure;
+  try {
+    enforce_realtime(options_, all);
+  } catch (const RuntimeError& e) {
+    failure = e.what();
+    stop_.request("real-time set-up refused");
+  }
+  if (failure.empty()) {
+    std::string what;
+    for (size_t i = 0; i < setups_.size(); ++i) {
+      for (ComponentRunner* r : groups_[i].runners) r->set_realtime(setups_[i], options_.deadline_miss_budget);
+      RealtimeSetup line = setups_[i];
+      line.refused.clear();
+      what += (i ? " | " : "") + line.summary();
+    }
+    if (refused.empty()) {
+      spdlog::info("real-time: {} ({} loop thread{})", what, setups_.size(), setups_.size() == 1 ? "" : "s");
+    } else {
+      std::string why;
+      for (const auto& r : refused) why += (why.empty() ? "" : "; ") + r;
+      spdlog::warn("real-time: running without part of the set-up: {} ({})", why, what);
+    }
+  }
+  go.store(true);
+  go.notify_all();
   for (auto& t : threads) t.join();
+  if (!failure.empty()) throw RuntimeError(failure);
 }
 
-void RealtimeExecutor::run_group(Group& g, int index) noexcept {
-  apply_thread_policy(options_, index, g.runners.front()->name());
+void RealtimeExecutor::run_group(Group& g) noexcept {
   const int64_t period = g.period_ns;
   int64_t next = monotonic_now_ns() + period;
   int64_t last_wake = 0;
@@ -119,7 +256,9 @@ LockstepExecutor::LockstepExecutor(SimClock& clock, StopToken& stop, int64_t tic
 }
 
 void LockstepExecutor::add(ComponentRunner& runner) {
-  slots_.push_back(Slot{&runner, clock_.now_ns()});
+  const auto at = std::upper_bound(slots_.begin(), slots_.end(), runner.tick_stage(),
+                                   [](TickStage s, const Slot& slot) { return s < slot.runner->tick_stage(); });
+  slots_.insert(at, Slot{&runner, clock_.now_ns()});
 }
 
 uint64_t LockstepExecutor::run(uint64_t max_ticks) {

@@ -1,6 +1,11 @@
 #include "sa/runtime/process_host.hpp"
 
+#include <pthread.h>
+#include <sched.h>
+
+#include <algorithm>
 #include <csignal>
+#include <cstdio>
 #include <ctime>
 #include <limits>
 #include <thread>
@@ -19,6 +24,97 @@ void on_signal(int sig) {
 }
 
 }  // namespace
+
+RealtimeOptions realtime_options(const DeploymentSpec& d, const ProcessSpec& p) {
+  RealtimeOptions o;
+  o.deadline_miss_budget = d.deadline_miss_budget;
+  if (!p.realtime) return o;
+  o.fifo_priority = d.fifo_priority;
+  o.cpus = p.cpus.empty() ? d.cpus : p.cpus;
+  o.lock_memory = d.lock_memory;
+  o.required = d.realtime_required;
+  return o;
+}
+
+namespace {
+
+struct Placed {
+  std::string name;
+  double rate_hz;
+  TickStage stage;
+};
+
+std::vector<Placed> placed(const ProcessSpec& p) {
+  std::vector<Placed> out;
+  for (const auto& c : p.components) {
+    std::unique_ptr<Component> probe;
+    try {
+      probe = ComponentRegistry::instance().make(c.type);
+    } catch (const ConfigError& e) {
+      throw ConfigError(c.where + ": " + e.what());
+    }
+    out.push_back({c.name, c.rate_hz > 0 ? c.rate_hz : probe->default_rate_hz(), probe->tick_stage()});
+  }
+  // The executors' order: stage, then file order.
+  std::stable_sort(out.begin(), out.end(), [](const Placed& a, const Placed& b) { return a.stage < b.stage; });
+  return out;
+}
+
+std::string rate_text(double hz) {
+  char b[32];
+  std::snprintf(b, sizeof(b), "%g Hz", hz);
+  return b;
+}
+
+}  // namespace
+
+std::string layout_text(const DeploymentSpec& d, const std::vector<const ProcessSpec*>& processes) {
+  std::string out;
+  if (d.executor == ExecutorKind::lockstep) {
+    std::vector<Placed> all;
+    for (const auto* p : processes) {
+      for (auto& c : placed(*p)) all.push_back(std::move(c));
+    }
+    std::stable_sort(all.begin(), all.end(), [](const Placed& a, const Placed& b) { return a.stage < b.stage; });
+    out = "lockstep, one process, one thread; tick order:";
+    for (size_t i = 0; i < all.size(); ++i) out += (i ? " -> " : " ") + all[i].name;
+    return out + "\n";
+  }
+  size_t width = 0;
+  for (const auto* p : processes) width = std::max(width, p->name.size());
+  for (const auto* p : processes) {
+    const RealtimeOptions o = realtime_options(d, *p);
+    std::string how = p->realtime ? "real time (" : "default scheduler";
+    if (p->realtime) {
+      how += o.fifo_priority > 0 ? "SCHED_FIFO " + std::to_string(o.fifo_priority) : "default scheduler";
+      if (!o.cpus.empty()) {
+        how += ", CPUs ";
+        for (size_t i = 0; i < o.cpus.size(); ++i) how += (i ? "," : "") + std::to_string(o.cpus[i]);
+      }
+      how += o.lock_memory ? ", memory locked" : "";
+      how += o.required ? ", required" : "";
+      how += ")";
+    }
+    std::string threads;
+    std::vector<double> rates;
+    const auto comps = placed(*p);
+    for (const auto& c : comps) {
+      if (std::find(rates.begin(), rates.end(), c.rate_hz) == rates.end()) rates.push_back(c.rate_hz);
+    }
+    std::sort(rates.rbegin(), rates.rend());
+    for (double hz : rates) {
+      threads += (threads.empty() ? "" : "; ") + rate_text(hz) + ":";
+      bool first = true;
+      for (const auto& c : comps) {
+        if (c.rate_hz != hz) continue;
+        threads += (first ? " " : " -> ") + c.name;
+        first = false;
+      }
+    }
+    out += "  " + p->name + std::string(width - p->name.size() + 2, ' ') + how + "  " + threads + "\n";
+  }
+  return out;
+}
 
 void install_stop_signals(StopToken& stop) {
   g_stop.store(&stop);
@@ -50,6 +146,12 @@ const Clock& ProcessHost::clock() const {
   return wall_;
 }
 
+const ProcessSpec& ProcessHost::process_spec() const {
+  static const ProcessSpec kWhole;  // every process in one: the deployment's own set-up
+  const ProcessSpec* p = process_.empty() ? nullptr : spec_.find_process(process_);
+  return p ? *p : kWhole;
+}
+
 ComponentRunner* ProcessHost::find(std::string_view name) {
   for (auto& r : runners_) {
     if (r->name() == name) return r.get();
@@ -67,7 +169,23 @@ void ProcessHost::configure() {
   } else {
     dc = dds::default_domain_config(spec_.domain);
   }
+  // Cyclone's receive and timed-event threads start with the participant and inherit this
+  // thread's policy: just below the real-time loops (in every process, the non-real-time
+  // ones one lower still), so that samples between processes are not held up behind
+  // ordinary work on a loaded machine. They only queue samples (no listeners), so their
+  // share of the CPU stays small; the components of a non-real-time process still run on
+  // the default scheduler.
+  const bool fifo_threads = spec_.executor == ExecutorKind::realtime && spec_.fifo_priority > 2;
+  if (fifo_threads) {
+    sched_param sp{};
+    sp.sched_priority = spec_.fifo_priority - (process_spec().realtime ? 1 : 2);
+    pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);  // refusals are reported by the loops
+  }
   participant_ = std::make_unique<dds::Participant>(dc);
+  if (fifo_threads) {
+    sched_param sp{};
+    pthread_setschedparam(pthread_self(), SCHED_OTHER, &sp);
+  }
 
   auto& registry = ComponentRegistry::instance();
   for (const auto& p : spec_.processes) {
@@ -139,9 +257,17 @@ std::string ProcessHost::run() {
         stop_.request("duration reached");
       });
     }
-    RealtimeExecutor exec(stop_, RealtimeOptions{spec_.fifo_priority, spec_.cpus});
+    RealtimeExecutor exec(stop_, realtime_options(spec_, process_spec()));
     for (auto& r : runners_) exec.add(*r);
-    exec.run();
+    try {
+      exec.run();
+    } catch (...) {
+      stop_.request("real-time set-up refused");
+      if (timer.joinable()) timer.join();
+      deactivate_all();
+      throw;
+    }
+    setups_ = exec.setups();
     if (timer.joinable()) timer.join();
   }
   deactivate_all();

@@ -7,6 +7,7 @@
 
 #include "sa/common/key_values.hpp"
 #include "sa/dds/topic_registry.hpp"
+#include "sa/runtime/executor.hpp"
 
 namespace sa::runtime {
 namespace {
@@ -104,6 +105,15 @@ void ComponentRunner::record_period(int64_t period_ns) noexcept {
   jitter_total_.add(jitter_us);
 }
 
+void ComponentRunner::set_realtime(const RealtimeSetup& setup, double deadline_miss_budget) noexcept {
+  rt_applied_ = true;
+  rt_locked_ = setup.memory_locked;
+  rt_locked_kib_ = setup.locked_kib;
+  rt_priority_ = setup.fifo ? setup.priority : 0;
+  rt_cpu_mask_ = static_cast<int64_t>(setup.cpu_mask);
+  dl_budget_ppm_ = std::llround(1e6 * deadline_miss_budget);
+}
+
 void ComponentRunner::publish_status(int64_t now_ns) noexcept {
   const double window_s = 1e-9 * static_cast<double>(now_ns - window_start_ns_);
   status_.state = state_;
@@ -130,6 +140,17 @@ void ComponentRunner::publish_status(int64_t now_ns) noexcept {
   }
   status_.deadline_misses = deadline_total;
   component_->report(report_);
+  if (rt_applied_) {
+    // After the component's own counters: what the real-time set-up got, and the
+    // deadline-miss budget next to what the run has used of it (both per million ticks).
+    report_.counter("rt_memory_locked", rt_locked_ ? 1 : 0);
+    report_.counter("rt_locked_kib", rt_locked_kib_);
+    report_.counter("rt_fifo_priority", rt_priority_);
+    report_.counter("rt_cpu_mask", rt_cpu_mask_);
+    report_.counter("dl_budget_ppm", dl_budget_ppm_);
+    const uint64_t missed = overruns_ + deadline_total;
+    report_.counter("dl_used_ppm", ticks_ > 0 ? static_cast<int64_t>(missed * 1'000'000 / ticks_) : 0);
+  }
   status_.counters._length = static_cast<uint32_t>(report_.size());
   for (int i = 0; i < report_.size(); ++i) {
     copy_string(status_.counters._buffer[i].name, report_.name(i));

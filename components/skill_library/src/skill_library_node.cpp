@@ -114,6 +114,8 @@ class SkillLibraryNode final : public runtime::Component {
 
   void deactivate() override { runner_->set_active(false, ctx_->clock().now_ns()); }
 
+  runtime::TickStage tick_stage() const override { return runtime::TickStage::skill; }
+
   void step(const runtime::TickInfo& t) noexcept override {
     const int64_t now = t.now_ns;
     // A change staged in the previous tick runs from this one.

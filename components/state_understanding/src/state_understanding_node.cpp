@@ -83,6 +83,8 @@ class StateUnderstandingNode final : public runtime::Component {
     have_pose_ = have_wrench_ = false;
   }
 
+  runtime::TickStage tick_stage() const override { return runtime::TickStage::state_understanding; }
+
   void step(const runtime::TickInfo& t) noexcept override {
     const int64_t now = t.now_ns;
     sa_msg_TaskDescription task{};

@@ -79,6 +79,8 @@ class FollowerSimNode final : public runtime::Component {
                    1e3 * start.offset_H.z());
   }
 
+  runtime::TickStage tick_stage() const override { return runtime::TickStage::sensing; }
+
   void step(const runtime::TickInfo& t) noexcept override {
     sa_msg_JointTorque cmd{};
     bool commanded = false;

@@ -53,6 +53,8 @@ class LeaderSimNode final : public runtime::Component {
     events_ = ctx.writer(dds::topics::event());
   }
 
+  runtime::TickStage tick_stage() const override { return runtime::TickStage::sensing; }
+
   void step(const runtime::TickInfo& t) noexcept override {
     sa_msg_JointTorque cmd{};
     bool commanded = false;

@@ -21,6 +21,8 @@ class ScriptedHandNode final : public runtime::Component {
   }
   void activate() override { t0_ns_ = -1; }
 
+  runtime::TickStage tick_stage() const override { return runtime::TickStage::operator_input; }
+
   void step(const runtime::TickInfo& t) noexcept override {
     sa_msg_RobotState s{};
     if (state_in_.take_latest(s) > 0) {

@@ -45,6 +45,8 @@ class OperatorNode final : public runtime::Component {
     t0_ = -1;
   }
 
+  runtime::TickStage tick_stage() const override { return runtime::TickStage::operator_input; }
+
   void step(const runtime::TickInfo& tick) noexcept override {
     sa_msg_RobotState s{};
     if (leader_in_.take_latest(s) > 0) {

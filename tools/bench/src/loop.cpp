@@ -38,9 +38,13 @@ LoopResult run_loop(const LoopOptions& o) {
   runner.configure();
   runner.activate();
   runtime::RealtimeOptions ro;
-  ro.fifo_priority = o.fifo_priority;
-  if (o.cpu >= 0) ro.cpus = {o.cpu};
-  r.fifo = o.fifo_priority > 0 && runtime::probe_realtime_capabilities().fifo_permitted;
+  const int ncpu = static_cast<int>(sysconf(_SC_NPROCESSORS_ONLN));
+  if (o.setup) {
+    ro.fifo_priority = o.fifo_priority;
+    ro.lock_memory = true;
+    r.cpu = o.cpu >= 0 ? o.cpu : ncpu - 1;
+    ro.cpus = {r.cpu};
+  }
   runtime::RealtimeExecutor exec(stop, ro);
   exec.add(runner);
   std::thread timer([&] {
@@ -50,6 +54,10 @@ LoopResult run_loop(const LoopOptions& o) {
   });
   exec.run();
   timer.join();
+  const runtime::RealtimeSetup& got = exec.setups().front();
+  r.fifo = got.fifo;
+  r.memory_locked = got.memory_locked;
+  r.setup = got.summary();
   const auto& h = runner.period_jitter_us();
   r.jitter_p50_us = h.percentile(0.5);
   r.jitter_p99_us = h.percentile(0.99);
@@ -59,17 +67,19 @@ LoopResult run_loop(const LoopOptions& o) {
   runner.deactivate();
 
   if (o.anchor) {
+    // The same way: -p (SCHED_FIFO), -m (mlockall) and -a (affinity) only with the set-up.
     const long loops = static_cast<long>(o.duration_s * o.rate_hz);
-    std::string cmd = "cyclictest -q -t1 -i" + std::to_string(static_cast<long>(1e6 / o.rate_hz)) + " -l" +
-                      std::to_string(loops) + (o.fifo_priority > 0 ? " -p" + std::to_string(o.fifo_priority) : "") +
-                      (o.cpu >= 0 ? " -a" + std::to_string(o.cpu) : "") + " 2>&1";
-    const std::string out = capture(cmd);
+    r.cyclictest_command = "cyclictest -q -t1 -i" + std::to_string(static_cast<long>(1e6 / o.rate_hz)) + " -l" +
+                           std::to_string(loops) +
+                           (o.setup ? " -m -p" + std::to_string(o.fifo_priority) + " -a" + std::to_string(r.cpu)
+                                    : std::string());
+    const std::string out = capture(r.cyclictest_command + " 2>&1");
     std::smatch m;
     const std::regex re(R"(Avg:\s*([0-9]+)\s+Max:\s*([0-9]+))");
     if (std::regex_search(out, m, re)) {
       r.cyclictest_avg_us = std::stod(m[1]);
       r.cyclictest_max_us = std::stod(m[2]);
-      r.anchor_note = "cyclictest wake-up latency (scheduled vs actual wake-up), same period and duration";
+      r.anchor_note = "cyclictest wake-up latency (scheduled vs actual wake-up), same period, duration and set-up";
     } else {
       r.anchor_note = "cyclictest unavailable: " + out.substr(0, 200);
     }

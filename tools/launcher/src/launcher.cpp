@@ -125,6 +125,13 @@ class Launcher {
     spdlog::info("launching '{}'{} ({} process{}, domain {}); Ctrl-C stops", spec_.name,
                  host_.empty() ? "" : " on host '" + host_ + "'", children_.size(), children_.size() == 1 ? "" : "es",
                  spec_.domain);
+    {
+      std::vector<const runtime::ProcessSpec*> procs;
+      for (const auto& c : children_) procs.push_back(c.spec);
+      std::printf("layout (process, scheduling, loop threads with their components in tick order):\n%s",
+                  runtime::layout_text(spec_, procs).c_str());
+      std::fflush(stdout);
+    }
     start_in_dependency_order(status);
 
     const int64_t t0 = monotonic_now_ns();
@@ -188,6 +195,9 @@ class Launcher {
     ho.duration_s = o_.duration_s;
     runtime::ProcessHost host(spec_, "", ho);
     host.configure();
+    std::vector<const runtime::ProcessSpec*> procs;
+    for (const auto& p : spec_.processes) procs.push_back(&p);
+    std::printf("layout: %s", runtime::layout_text(spec_, procs).c_str());
     spdlog::info("running '{}' in lockstep ({} components, simulated time); Ctrl-C stops", spec_.name,
                  host.runners().size());
     const int64_t wall0 = monotonic_now_ns();

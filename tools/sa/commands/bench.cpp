@@ -215,16 +215,18 @@ void setup(CLI::App& app) {
 
   struct LoopArgs {
     double duration = 10.0;
-    int fifo = 0;
+    int fifo = 80;
     int cpu = -1;
     bool json = false;
     bool no_anchor = false;
   };
   auto la = std::make_shared<LoopArgs>();
-  auto* loop = bench->add_subcommand("loop", "Period jitter of the real-time executor at 1 kHz, next to cyclictest");
-  loop->add_option("--duration", la->duration, "Seconds (default 10)");
-  loop->add_option("--fifo", la->fifo, "SCHED_FIFO priority (0: default scheduler)");
-  loop->add_option("--cpu", la->cpu, "Pin the loop to this CPU");
+  auto* loop = bench->add_subcommand(
+      "loop", "Period jitter of the real-time executor at 1 kHz without and with the real-time set-up, next to "
+              "cyclictest run the same way");
+  loop->add_option("--duration", la->duration, "Seconds per run (default 10)");
+  loop->add_option("--fifo", la->fifo, "SCHED_FIFO priority of the run with the set-up (default 80)");
+  loop->add_option("--cpu", la->cpu, "CPU of the run with the set-up (default: the last)");
   loop->add_flag("--no-anchor", la->no_anchor, "Skip cyclictest");
   loop->add_flag("--json", la->json, "Machine-readable output");
   loop->callback([la] {
@@ -233,27 +235,44 @@ void setup(CLI::App& app) {
     o.fifo_priority = la->fifo;
     o.cpu = la->cpu;
     o.anchor = !la->no_anchor;
-    const auto r = sa::bench::run_loop(o);
+    // Without first: the set-up locks this process's memory for the rest of its life.
+    o.setup = false;
+    const auto without = sa::bench::run_loop(o);
+    o.setup = true;
+    const auto with = sa::bench::run_loop(o);
     if (la->json) {
-      std::printf("{\"rate_hz\":1000,\"jitter_p50_us\":%.1f,\"jitter_p99_us\":%.1f,\"jitter_max_us\":%.1f,"
-                  "\"periods\":%llu,\"overruns\":%llu,\"sched_fifo\":%s",
-                  r.jitter_p50_us, r.jitter_p99_us, r.jitter_max_us, static_cast<unsigned long long>(r.periods),
-                  static_cast<unsigned long long>(r.overruns), r.fifo ? "true" : "false");
-      if (r.cyclictest_max_us) {
-        std::printf(",\"cyclictest_avg_us\":%.1f,\"cyclictest_max_us\":%.1f", *r.cyclictest_avg_us,
-                    *r.cyclictest_max_us);
-      }
-      std::printf("}\n");
+      auto one = [](const sa::bench::LoopResult& r) {
+        std::string j;
+        char b[512];
+        std::snprintf(b, sizeof(b),
+                      "{\"jitter_p50_us\":%.1f,\"jitter_p99_us\":%.1f,\"jitter_max_us\":%.1f,\"periods\":%llu,"
+                      "\"overruns\":%llu,\"sched_fifo\":%s,\"memory_locked\":%s,\"cpu\":%d",
+                      r.jitter_p50_us, r.jitter_p99_us, r.jitter_max_us, static_cast<unsigned long long>(r.periods),
+                      static_cast<unsigned long long>(r.overruns), r.fifo ? "true" : "false",
+                      r.memory_locked ? "true" : "false", r.cpu);
+        j = b;
+        if (r.cyclictest_max_us) {
+          std::snprintf(b, sizeof(b), ",\"cyclictest_avg_us\":%.1f,\"cyclictest_max_us\":%.1f,\"cyclictest\":\"%s\"",
+                        *r.cyclictest_avg_us, *r.cyclictest_max_us, r.cyclictest_command.c_str());
+          j += b;
+        }
+        return j + "}";
+      };
+      std::printf("{\"rate_hz\":1000,\"without_setup\":%s,\"with_setup\":%s}\n", one(without).c_str(),
+                  one(with).c_str());
     } else {
-      std::printf("1 kHz loop, %llu periods, %s (target p99 < 100 us)\n", static_cast<unsigned long long>(r.periods),
-                  r.fifo ? "SCHED_FIFO" : "default scheduler");
-      std::printf("  period jitter  p50 %6.1f us  p99 %6.1f us  max %7.1f us  overruns %llu\n", r.jitter_p50_us,
-                  r.jitter_p99_us, r.jitter_max_us, static_cast<unsigned long long>(r.overruns));
-      if (r.cyclictest_max_us) {
-        std::printf("  cyclictest     avg %6.1f us               max %7.1f us  (%s)\n", *r.cyclictest_avg_us,
-                    *r.cyclictest_max_us, r.anchor_note.c_str());
-      } else {
-        std::printf("  anchor: %s\n", r.anchor_note.c_str());
+      std::printf("1 kHz loop, %.0f s per run (target p99 < 100 us)\n", la->duration);
+      for (const auto* r : {&without, &with}) {
+        std::printf("%s set-up: %s, %llu periods\n", r == &without ? "without" : "with   ", r->setup.c_str(),
+                    static_cast<unsigned long long>(r->periods));
+        std::printf("  period jitter  p50 %6.1f us  p99 %6.1f us  max %7.1f us  overruns %llu\n", r->jitter_p50_us,
+                    r->jitter_p99_us, r->jitter_max_us, static_cast<unsigned long long>(r->overruns));
+        if (r->cyclictest_max_us) {
+          std::printf("  cyclictest     avg %6.1f us               max %7.1f us  (%s)\n", *r->cyclictest_avg_us,
+                      *r->cyclictest_max_us, r->cyclictest_command.c_str());
+        } else {
+          std::printf("  anchor: %s\n", r->anchor_note.c_str());
+        }
       }
     }
   });

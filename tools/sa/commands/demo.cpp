@@ -1,7 +1,8 @@
 // sa demo: the main job. One shared-autonomy trial on task C with an expert simulated
-// operator, the real deployment path: every component its own process over DDS, in
-// real time, recorded like a data-collection session (two cameras, every topic) and
-// exported to a training file. Output in runs/<timestamp>/.
+// operator, the real deployment path: processes over DDS laid out as the two PCs run
+// them (a leader process and a follower process, each one real-time loop, and the
+// rest), in real time, recorded like a data-collection session (two cameras, every
+// topic) and exported to a training file. Output in runs/<timestamp>/.
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -45,8 +46,8 @@ void setup(CLI::App& app) {
   c->callback([a] {
     const std::string dir = a->out.empty() ? sa::project_path("runs/" + timestamp()) : a->out;
     std::filesystem::create_directories(dir);
-    std::printf("SharedAssembly demo: %s trial on task %s with an %s simulated operator, seed %llu (real time, one "
-                "process per component over DDS; `./sa demo --seed N` for another trial)\noutput: %s\n",
+    std::printf("SharedAssembly demo: %s trial on task %s with an %s simulated operator, seed %llu (real time over DDS: "
+                "leader and follower processes as on the two PCs, and the rest; `./sa demo --seed N` for another trial)\noutput: %s\n",
                 a->method.c_str(), a->task.c_str(), a->level.c_str(), static_cast<unsigned long long>(a->seed),
                 dir.c_str());
     sa::launcher::LaunchOptions o;

@@ -26,6 +26,17 @@ namespace sa::runtime {
 enum class ExecutorKind { realtime, lockstep };
 std::string_view to_string(ExecutorKind k);
 
+// Where a component steps within one tick, in the order data flows through one robot's
+// loop: sensing -> state understanding -> allocator -> skill -> control -> arm. A
+// simulator is both ends: its step applies the latest command (arm) and publishes the
+// new state (sensing), so the command written by control in tick k reaches the arm at
+// the start of tick k+1, one period later, as on a 1 kHz robot interface. The simulated
+// operator acts on the leader between sensing and understanding; observers (monitor,
+// recorder, cameras) see the tick last. Both executors step in this order (a composed
+// process, and every process of a lockstep run); equal stages keep deployment order.
+enum class TickStage { sensing, operator_input, state_understanding, allocator, skill, control, observer };
+std::string_view to_string(TickStage s);
+
 struct TickInfo {
   int64_t now_ns = 0;   // deployment clock at the start of this tick
   uint64_t index = 0;   // ticks since activation
@@ -149,6 +160,7 @@ class Component {
   // Adds component-specific counters to the status sample (called at status rate).
   virtual void report(StatusReport& /*r*/) const noexcept {}
   virtual double default_rate_hz() const { return 1000.0; }
+  virtual TickStage tick_stage() const { return TickStage::observer; }
 };
 
 }  // namespace sa::runtime

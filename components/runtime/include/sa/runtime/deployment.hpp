@@ -8,7 +8,13 @@
 //   domain: 42                    # DDS domain (default 42, or $SA_DOMAIN)
 //   vars: {mode: bilateral}       # ${mode} anywhere below; sa launch --set mode=shared
 //   lockstep: {tick_ms: 1}
-//   realtime: {priority: 0, cpus: []}
+//   realtime: {priority: 0, cpus: []}  # SCHED_FIFO priority (0: default scheduler), loop CPUs
+//   realtime:                     # all keys optional:
+//     priority: 80                # SCHED_FIFO priority of the real-time processes' loops
+//     cpus: [1]                   # loop threads pinned to these CPUs (round robin)
+//     lock_memory: true           # mlockall + heap and stack prefault per real-time process
+//     required: true              # a process that is not granted the above refuses to run
+//     deadline_miss_budget: 0.001 # overruns + input deadline misses per tick (status)
 //   qos_overrides: {"sa/some/topic": record}
 //   multicast: false              # DDS discovery by multicast (default off: unicast peers)
 //   security: ../secrets/sim      # DDS Security directory (sa security init; relative to this
@@ -25,6 +31,9 @@
 //       heartbeat_timeout_s: 3    # no sa/status from its components for this long: kill and
 //                                 # restart per policy (0: off)
 //       depends_on: [leader]      # started after these report ACTIVE (same host)
+//       realtime: false           # a non-real-time process (cameras, logger, operator,
+//                                 # monitor): default scheduler, no locking (default true)
+//       cpus: [0]                 # this process's loop CPUs (default: realtime: cpus:)
 //       components:
 //         - type: follower_sim    # registered component type
 //           name: follower_sim    # default: the type
@@ -65,6 +74,8 @@ struct ProcessSpec {
   double restart_backoff_s = 0.5;    // s, doubles per restart
   double heartbeat_timeout_s = 3.0;  // s without a status heartbeat before a kill; 0: off
   std::vector<std::string> depends_on;
+  bool realtime = true;   // false: default scheduler and no memory locking under the real-time executor
+  std::vector<int> cpus;  // loop CPUs of this process; empty: the deployment's
   std::string where;
 };
 
@@ -84,6 +95,9 @@ struct DeploymentSpec {
   int64_t tick_ns = 1'000'000;
   int fifo_priority = 0;
   std::vector<int> cpus;
+  bool lock_memory = false;
+  bool realtime_required = false;
+  double deadline_miss_budget = 0.001;
   bool multicast = false;
   std::map<std::string, std::string> vars;
   std::map<std::string, dds::QosProfile, std::less<>> qos_overrides;

@@ -10,6 +10,8 @@
 
 namespace sa::runtime {
 
+struct RealtimeSetup;  // executor.hpp
+
 class ComponentRunner {
  public:
   ComponentRunner(std::unique_ptr<Component> component, ContextInfo info, Params params,
@@ -29,6 +31,9 @@ class ComponentRunner {
   // Real-time executors report the measured period of each tick (ns).
   void record_period(int64_t period_ns) noexcept;
   void record_overrun() noexcept { ++overruns_; }
+  // What the real-time set-up got for this runner's thread, and its deadline-miss budget
+  // (fraction of ticks); both go into the status counters (rt_*, dl_budget_ppm, dl_used_ppm).
+  void set_realtime(const RealtimeSetup& setup, double deadline_miss_budget) noexcept;
   // Publishes the status sample; window_s is the status window on the deployment clock.
   void publish_status(int64_t now_ns) noexcept;
 
@@ -42,6 +47,7 @@ class ComponentRunner {
   const Histogram& period_jitter_us() const { return jitter_total_; }
   const Histogram& step_time_us() const { return step_total_; }
   uint64_t overruns() const { return overruns_; }
+  TickStage tick_stage() const { return component_->tick_stage(); }
 
  private:
   std::unique_ptr<Component> component_;
@@ -59,6 +65,9 @@ class ComponentRunner {
   uint64_t window_ticks_ = 0;
   int64_t window_start_ns_ = 0;
   StatusReport report_;
+  // Real-time set-up of this runner's thread (valid when rt_applied_).
+  bool rt_applied_ = false, rt_locked_ = false;
+  int64_t rt_locked_kib_ = 0, rt_priority_ = 0, rt_cpu_mask_ = 0, dl_budget_ppm_ = 0;
   dds::Writer<sa_msg_ComponentStatus> status_writer_;
   sa_msg_ComponentStatus status_{};
   std::string hostname_;

@@ -44,17 +44,24 @@ void make_rtt_security(const std::string& dir, const std::string& protection);
 struct LoopOptions {
   double duration_s = 10.0;
   double rate_hz = 1000.0;
-  int fifo_priority = 0;
-  int cpu = -1;
-  bool anchor = true;             // also run cyclictest for the same duration
+  // With the real-time set-up (runtime::RealtimeOptions): mlockall and prefault, SCHED_FIFO
+  // at fifo_priority, pinned to cpu; without it: default scheduler, no locking, no pinning.
+  bool setup = true;
+  int fifo_priority = 80;
+  int cpu = -1;                   // -1: the last CPU
+  bool anchor = true;             // also run cyclictest for the same duration, the same way
 };
 
 struct LoopResult {
   double jitter_p50_us = 0, jitter_p99_us = 0, jitter_max_us = 0;
   uint64_t periods = 0, overruns = 0;
   bool fifo = false;
+  bool memory_locked = false;
+  int cpu = -1;                   // pinned CPU, -1: not pinned
+  std::string setup;              // runtime::RealtimeSetup::summary() of the loop thread
   // cyclictest (rt-tests) wake-up latency in the same conditions, if available.
   std::optional<double> cyclictest_avg_us, cyclictest_max_us;
+  std::string cyclictest_command;
   std::string anchor_note;
 };
 
