@@ -3,6 +3,7 @@
 // DdsError; write/take are noexcept and count failures (they run at 1 kHz).
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -78,7 +79,8 @@ class Writer {
 template <class T>
 class Reader {
  public:
-  static constexpr int kBatch = 64;
+  static constexpr int kBatch = 64;       // loaned samples per take (take_each)
+  static constexpr int kPlainBatch = 4;   // own-buffer samples per take (take_latest)
 
   Reader() = default;
   Reader(Participant& p, const Topic<T>& topic, const QosOptions& options = {}) : name_(topic.name) {
@@ -86,31 +88,38 @@ class Reader {
     const dds_entity_t r = dds_create_reader(p.handle(), p.topic(*topic.info, topic.name), qos.get(), nullptr);
     check(r, "dds_create_reader(" + topic.name + ")");
     reader_ = Entity(r);
+    if constexpr (sa::idl::kPlainSample<T>) buffer_ = std::make_unique<T[]>(kPlainBatch);
   }
 
   // Takes everything available and copies the newest valid sample into `out`.
-  // Returns the number of valid samples taken (0: `out` untouched).
+  // Returns the number of valid samples taken (0: `out` untouched). Plain samples are
+  // taken into the reader's own buffer: a loan would make Cyclone zero a whole batch of
+  // samples per take and free it again on return (a quarter of a lockstep trial's DDS cost).
   int take_latest(T& out) noexcept
     requires(sa::idl::kPlainSample<T>)
   {
     int valid = 0;
+    if (!buffer_) {
+      ++errors_;
+      return 0;
+    }
     for (;;) {
-      void* ptrs[kBatch] = {};
-      dds_sample_info_t infos[kBatch];
-      const dds_return_t n = dds_take(reader_.get(), ptrs, infos, kBatch, kBatch);
+      void* ptrs[kPlainBatch];
+      for (int i = 0; i < kPlainBatch; ++i) ptrs[i] = &buffer_[i];
+      dds_sample_info_t infos[kPlainBatch];
+      const dds_return_t n = dds_take(reader_.get(), ptrs, infos, kPlainBatch, kPlainBatch);
       if (n <= 0) {
         if (n < 0) ++errors_;
         break;
       }
       for (int i = n - 1; i >= 0; --i) {
         if (infos[i].valid_data) {
-          out = *static_cast<const T*>(ptrs[i]);  // later batches are newer
+          out = buffer_[i];  // later batches are newer
           break;
         }
       }
       for (int i = 0; i < n; ++i) valid += infos[i].valid_data ? 1 : 0;
-      dds_return_loan(reader_.get(), ptrs, n);
-      if (n < kBatch) break;
+      if (n < kPlainBatch) break;
     }
     taken_ += static_cast<uint64_t>(valid);
     return valid;
@@ -160,6 +169,7 @@ class Reader {
  private:
   Entity reader_;
   std::string name_;
+  std::unique_ptr<T[]> buffer_;  // take_latest's samples (plain types only)
   uint64_t taken_ = 0;
   uint64_t errors_ = 0;
 };
