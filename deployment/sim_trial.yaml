@@ -8,7 +8,10 @@ name: sim_trial
 description: simulated operator, leader arm and controllers, ODE follower, shared autonomy, trial monitor
 executor: ${executor}
 # Real-time processes: loops at SCHED_FIFO 80 where permitted (one line says when not),
-# memory locked and prefaulted; the leader's loop on CPU 0, the follower's on CPU 1.
+# memory locked and prefaulted; the leader's loop on CPU 0, the follower's on CPU 1. The
+# other processes are not real time (no locking, nothing required); the 1 kHz operator
+# and trial monitor and the cameras still run at lower SCHED_FIFO priorities, so that on
+# a loaded 2-core machine they keep their rates (docs/realtime.md).
 realtime: {priority: 80, lock_memory: true}
 vars:
   task: C
@@ -59,6 +62,7 @@ processes:
   # The simulated person: perception and hand, not a real-time part of either PC.
   - name: operator
     realtime: false
+    priority: 60
     depends_on: [leader, follower]
     components:
       - type: operator
@@ -66,6 +70,7 @@ processes:
                  seed: "${seed}", study_seed: "${study_seed}"}
   - name: trial_monitor
     realtime: false
+    priority: 60
     depends_on: [follower, leader]
     components:
       - type: trial_monitor
@@ -78,6 +83,7 @@ processes:
   - name: camera_relay
     enabled: ${recording}
     realtime: false
+    priority: 40
     depends_on: [follower]
     components:
       - type: camera_relay

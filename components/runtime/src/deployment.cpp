@@ -312,7 +312,7 @@ DeploymentSpec parse_deployment(const std::string& raw_text, const std::string& 
   for (const auto& p : procs) {
     if (!p.IsMap()) fail(p, file, "a process must be a map (name:, components:)");
     check_keys(p, file, "a process", {"name", "host", "components", "restart", "max_restarts", "restart_backoff_s",
-                                      "heartbeat_timeout_s", "depends_on", "enabled", "realtime", "cpus"});
+                                      "heartbeat_timeout_s", "depends_on", "enabled", "realtime", "cpus", "priority"});
     // enabled: false (usually through a variable) leaves the process out of the graph, e.g.
     // the camera relay and logger of a trial that is not recorded.
     if (p["enabled"]) {
@@ -357,6 +357,10 @@ DeploymentSpec parse_deployment(const std::string& raw_text, const std::string& 
     }
     if (p["realtime"]) ps.realtime = flag(p["realtime"], file, "realtime");
     if (p["cpus"]) ps.cpus = parse_cpus(p["cpus"], file);
+    if (p["priority"]) {
+      ps.priority = number<int>(p["priority"], file, "priority");
+      if (ps.priority < 0 || ps.priority > 99) fail(p["priority"], file, "priority must be in 0..99 (0: default scheduler)");
+    }
     if (p["depends_on"]) {
       for (const auto& dep : p["depends_on"]) ps.depends_on.push_back(scalar(dep, file, "depends_on"));
     }

@@ -28,8 +28,12 @@ void on_signal(int sig) {
 RealtimeOptions realtime_options(const DeploymentSpec& d, const ProcessSpec& p) {
   RealtimeOptions o;
   o.deadline_miss_budget = d.deadline_miss_budget;
-  if (!p.realtime) return o;
-  o.fifo_priority = d.fifo_priority;
+  if (!p.realtime) {
+    o.fifo_priority = std::max(p.priority, 0);  // only if the process asks for it itself
+    o.cpus = p.cpus;
+    return o;
+  }
+  o.fifo_priority = p.priority >= 0 ? p.priority : d.fifo_priority;
   o.cpus = p.cpus.empty() ? d.cpus : p.cpus;
   o.lock_memory = d.lock_memory;
   o.required = d.realtime_required;
@@ -84,17 +88,15 @@ std::string layout_text(const DeploymentSpec& d, const std::vector<const Process
   for (const auto* p : processes) width = std::max(width, p->name.size());
   for (const auto* p : processes) {
     const RealtimeOptions o = realtime_options(d, *p);
-    std::string how = p->realtime ? "real time (" : "default scheduler";
-    if (p->realtime) {
-      how += o.fifo_priority > 0 ? "SCHED_FIFO " + std::to_string(o.fifo_priority) : "default scheduler";
-      if (!o.cpus.empty()) {
-        how += ", CPUs ";
-        for (size_t i = 0; i < o.cpus.size(); ++i) how += (i ? "," : "") + std::to_string(o.cpus[i]);
-      }
-      how += o.lock_memory ? ", memory locked" : "";
-      how += o.required ? ", required" : "";
-      how += ")";
+    std::string how = p->realtime ? "real time (" : "not real time (";
+    how += o.fifo_priority > 0 ? "SCHED_FIFO " + std::to_string(o.fifo_priority) : "default scheduler";
+    if (!o.cpus.empty()) {
+      how += ", CPUs ";
+      for (size_t i = 0; i < o.cpus.size(); ++i) how += (i ? "," : "") + std::to_string(o.cpus[i]);
     }
+    how += o.lock_memory ? ", memory locked" : p->realtime ? "" : ", no locking";
+    how += o.required ? ", required" : "";
+    how += ")";
     std::string threads;
     std::vector<double> rates;
     const auto comps = placed(*p);

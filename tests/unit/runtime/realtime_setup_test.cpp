@@ -206,7 +206,8 @@ TEST(RealtimeSetup, DeploymentKeysReachTheProcesses) {
   const DeploymentSpec d = parse_deployment(
       "name: t\nrealtime: {priority: 70, cpus: [0], lock_memory: true, required: true, deadline_miss_budget: 0.002}\n"
       "processes:\n  - name: follower\n    cpus: [1]\n    components: [{type: x}]\n"
-      "  - name: logger\n    realtime: false\n    components: [{type: y}]\n",
+      "  - name: logger\n    realtime: false\n    components: [{type: y}]\n"
+      "  - name: operator\n    realtime: false\n    priority: 60\n    components: [{type: z}]\n",
       "t.yaml");
   const RealtimeOptions f = realtime_options(d, *d.find_process("follower"));
   EXPECT_EQ(f.fifo_priority, 70);
@@ -219,6 +220,10 @@ TEST(RealtimeSetup, DeploymentKeysReachTheProcesses) {
   EXPECT_TRUE(l.cpus.empty());
   EXPECT_FALSE(l.lock_memory);
   EXPECT_FALSE(l.required) << "a non-real-time process asks for nothing, so nothing can be refused";
+  const RealtimeOptions op = realtime_options(d, *d.find_process("operator"));
+  EXPECT_EQ(op.fifo_priority, 60) << "its own priority, below the real-time loops";
+  EXPECT_FALSE(op.lock_memory);
+  EXPECT_FALSE(op.required);
   EXPECT_THROW(parse_deployment("name: t\nrealtime: {deadline_miss_budget: 2}\nprocesses: [{name: p, components: "
                                 "[{type: x}]}]\n",
                                 "t.yaml"),

@@ -34,6 +34,9 @@
 //       realtime: false           # a non-real-time process (cameras, logger, operator,
 //                                 # monitor): default scheduler, no locking (default true)
 //       cpus: [0]                 # this process's loop CPUs (default: realtime: cpus:)
+//       priority: 60              # this process's SCHED_FIFO priority (default: realtime:
+//                                 # priority:, 0 for realtime: false), e.g. a 1 kHz
+//                                 # non-real-time process just below the real-time loops
 //       components:
 //         - type: follower_sim    # registered component type
 //           name: follower_sim    # default: the type
@@ -76,6 +79,7 @@ struct ProcessSpec {
   std::vector<std::string> depends_on;
   bool realtime = true;   // false: default scheduler and no memory locking under the real-time executor
   std::vector<int> cpus;  // loop CPUs of this process; empty: the deployment's
+  int priority = -1;      // SCHED_FIFO priority of this process's loops; -1: the deployment's (0 if not realtime)
   std::string where;
 };
 
