@@ -122,6 +122,12 @@ RestartPolicy parse_restart(const YAML::Node& n, const std::string& file) {
   fail(n, file, "restart: '" + s + "' must be one of: never, on-failure, always");
 }
 
+bool flag(const YAML::Node& n, const std::string& file, const std::string& what) {
+  bool on = false;
+  if (!n.IsScalar() || !YAML::convert<bool>::decode(n, on)) fail(n, file, what + " must be true or false");
+  return on;
+}
+
 template <class T>
 T number(const YAML::Node& n, const std::string& file, const std::string& what) {
   T v{};
@@ -146,6 +152,21 @@ std::vector<std::string> name_list(const YAML::Node& n, const std::string& file,
 
 DeploymentSpec parse_checked(const std::string& raw_text, const std::string& file,
                              const std::map<std::string, std::string>& overrides);
+
+// CPUs to pin to: distinct, within the pinning mask (cpu_set_t holds CPU_SETSIZE CPUs); a CPU
+// this host lacks is a pre-flight warning, since the file may be loaded on another host.
+std::vector<int> parse_cpus(const YAML::Node& n, const std::string& file) {
+  if (!n.IsSequence()) fail(n, file, "cpus must be a list of CPU numbers, e.g. [2, 3]");
+  std::vector<int> out;
+  for (const auto& c : n) {
+    const int cpu = number<int>(c, file, "a cpu");
+    if (cpu < 0 || cpu >= CPU_SETSIZE) fail(c, file, "cpu " + std::to_string(cpu) + " must be in 0.." +
+                                                      std::to_string(CPU_SETSIZE - 1));
+    if (std::find(out.begin(), out.end(), cpu) != out.end()) fail(c, file, "cpu " + std::to_string(cpu) + " is listed twice");
+    out.push_back(cpu);
+  }
+  return out;
+}
 
 }  // namespace
 
@@ -273,7 +294,7 @@ DeploymentSpec parse_checked(const std::string& raw_text, const std::string& fil
     }
   }
   if (const YAML::Node rt = root["realtime"]) {
-    check_keys(rt, file, "realtime", {"priority", "cpus"});
+    check_keys(rt, file, "realtime", {"priority", "cpus", "lock_memory", "required", "deadline_miss_budget"});
     if (rt["priority"]) {
       d.fifo_priority = number<int>(rt["priority"], file, "priority");
       // SCHED_FIFO priorities are 1..99 on Linux; 0 keeps the default scheduler.
@@ -281,18 +302,13 @@ DeploymentSpec parse_checked(const std::string& raw_text, const std::string& fil
         fail(rt["priority"], file, "priority must be 0 (default scheduler) or a SCHED_FIFO priority in 1..99");
       }
     }
-    if (const YAML::Node cpus = rt["cpus"]) {
-      if (!cpus.IsSequence()) fail(cpus, file, "cpus must be a list of CPU numbers, e.g. [2, 3]");
-      for (const auto& c : cpus) {
-        const int cpu = number<int>(c, file, "a cpu");
-        // The pinning mask (cpu_set_t) holds CPU_SETSIZE CPUs; a CPU this host lacks is a
-        // pre-flight warning, since the file may be loaded on another host.
-        if (cpu < 0 || cpu >= CPU_SETSIZE) fail(c, file, "cpu " + std::to_string(cpu) + " must be in 0.." +
-                                                          std::to_string(CPU_SETSIZE - 1));
-        if (std::find(d.cpus.begin(), d.cpus.end(), cpu) != d.cpus.end()) {
-          fail(c, file, "cpu " + std::to_string(cpu) + " is listed twice");
-        }
-        d.cpus.push_back(cpu);
+    if (rt["cpus"]) d.cpus = parse_cpus(rt["cpus"], file);
+    if (rt["lock_memory"]) d.lock_memory = flag(rt["lock_memory"], file, "lock_memory");
+    if (rt["required"]) d.realtime_required = flag(rt["required"], file, "required");
+    if (rt["deadline_miss_budget"]) {
+      d.deadline_miss_budget = number<double>(rt["deadline_miss_budget"], file, "deadline_miss_budget");
+      if (!(d.deadline_miss_budget >= 0 && d.deadline_miss_budget <= 1)) {
+        fail(rt["deadline_miss_budget"], file, "deadline_miss_budget must be a fraction of ticks in [0, 1]");
       }
     }
   }
@@ -346,7 +362,7 @@ DeploymentSpec parse_checked(const std::string& raw_text, const std::string& fil
   for (const auto& p : procs) {
     if (!p.IsMap()) fail(p, file, "a process must be a map (name:, components:)");
     check_keys(p, file, "a process", {"name", "host", "components", "restart", "max_restarts", "restart_backoff_s",
-                                      "heartbeat_timeout_s", "depends_on", "enabled"});
+                                      "heartbeat_timeout_s", "depends_on", "enabled", "realtime", "cpus", "priority"});
     // enabled: false (usually through a variable) leaves the process out of the graph, e.g.
     // the camera relay and logger of a trial that is not recorded.
     if (p["enabled"]) {
@@ -384,6 +400,12 @@ DeploymentSpec parse_checked(const std::string& raw_text, const std::string& fil
       if (!(ps.heartbeat_timeout_s == 0 || (ps.heartbeat_timeout_s >= 2 && ps.heartbeat_timeout_s <= 3600))) {
         fail(p["heartbeat_timeout_s"], file, "heartbeat_timeout_s must be 0 (off) or in [2, 3600] s");
       }
+    }
+    if (p["realtime"]) ps.realtime = flag(p["realtime"], file, "realtime");
+    if (p["cpus"]) ps.cpus = parse_cpus(p["cpus"], file);
+    if (p["priority"]) {
+      ps.priority = number<int>(p["priority"], file, "priority");
+      if (ps.priority < 0 || ps.priority > 99) fail(p["priority"], file, "priority must be in 0..99 (0: default scheduler)");
     }
     if (p["depends_on"]) {
       ps.depends_on = name_list(p["depends_on"], file, "depends_on");
