@@ -1,7 +1,12 @@
 #include "sa/exporter/export_hdf5.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <set>
 
 #include "h5.hpp"
@@ -290,7 +295,75 @@ bool decode(logger::SampleCodec& codec, const dds_topic_descriptor_t* desc, std:
   return codec.decode(desc, data, &out);
 }
 
+// Refuses outputs that would destroy data or cannot be an HDF5 file. Throws ConfigError.
+void check_output(const fs::path& in, const fs::path& out, bool overwrite) {
+  std::error_code ec;
+  const auto st = fs::status(out, ec);
+  if (fs::exists(st)) {
+    if (fs::equivalent(in, out, ec)) {
+      throw ConfigError(out.string() + " is the recording being exported: give another output file");
+    }
+    if (fs::is_directory(st)) {
+      throw ConfigError(out.string() + " is a directory: give a file name, e.g. " +
+                        (out / in.filename()).replace_extension(".h5").string());
+    }
+    if (!is_hdf5_file(out)) throw ConfigError(out.string() + " exists and is not an HDF5 file: not overwriting it");
+    if (!overwrite) throw ConfigError(out.string() + " exists: --force replaces it");
+  }
+  const fs::path dir = out.has_parent_path() ? out.parent_path() : fs::path(".");
+  if (!fs::is_directory(dir, ec)) throw ConfigError("the folder of " + out.string() + " does not exist");
+}
+
+// A unique temporary file beside `out`, removed when this goes out of scope unless
+// moved over `out` with commit().
+class TempOutput {
+ public:
+  explicit TempOutput(const fs::path& out) : out_(out) {
+    const fs::path dir = out.has_parent_path() ? out.parent_path() : fs::path(".");
+    std::string tmpl = (dir / ("." + out.filename().string() + ".tmp-XXXXXX")).string();
+    const int fd = ::mkstemp(tmpl.data());
+    if (fd < 0) {
+      throw RuntimeError("cannot create a temporary file beside " + out.string() + ": " + std::strerror(errno));
+    }
+    ::close(fd);
+    path_ = tmpl;
+  }
+  ~TempOutput() {
+    std::error_code ec;
+    if (!path_.empty()) fs::remove(path_, ec);
+  }
+  TempOutput(const TempOutput&) = delete;
+  TempOutput& operator=(const TempOutput&) = delete;
+  const fs::path& path() const noexcept { return path_; }
+  void commit() {
+    std::error_code ec;
+    fs::rename(path_, out_, ec);
+    if (ec) throw RuntimeError("cannot move " + path_.string() + " to " + out_.string() + ": " + ec.message());
+    path_.clear();
+  }
+
+ private:
+  fs::path out_, path_;
+};
+
 }  // namespace
+
+bool is_hdf5_file(const fs::path& path) {
+  static constexpr unsigned char kSignature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  std::error_code ec;
+  const auto size = fs::file_size(path, ec);
+  if (ec) return false;
+  // The superblock may follow a user block of 512 bytes times a power of two.
+  for (uint64_t at = 0; at + sizeof kSignature <= size; at = at == 0 ? 512 : at * 2) {
+    char b[sizeof kSignature];
+    in.seekg(static_cast<std::streamoff>(at));
+    if (!in.read(b, sizeof b)) return false;
+    if (std::memcmp(b, kSignature, sizeof b) == 0) return true;
+  }
+  return false;
+}
 
 std::vector<uint32_t> parse_episode_list(const std::string& text) {
   std::vector<uint32_t> out;
@@ -331,6 +404,7 @@ std::vector<uint32_t> parse_episode_list(const std::string& text) {
 ExportReport export_hdf5(const fs::path& mcap_path, const fs::path& h5_path, const ExportOptions& options) {
   ExportReport rep;
   if (options.deflate < 0 || options.deflate > 9) throw ConfigError("export: deflate must be 0..9");
+  check_output(mcap_path, h5_path, options.overwrite);
   const logger::RecordingSummary sum = logger::summarize_recording(mcap_path);
   if (!sum.has_summary) {
     throw RuntimeError(mcap_path.string() + ": no valid summary (" + sum.summary_problem +
@@ -372,9 +446,9 @@ ExportReport export_hdf5(const fs::path& mcap_path, const fs::path& h5_path, con
 
   logger::SampleCodec codec;
   mcap::Reader reader(mcap_path);
-  const fs::path tmp = h5_path.string() + ".tmp";
+  TempOutput tmp(h5_path);
   {
-    h5::Id file = h5::create_file(tmp.string());
+    h5::Id file = h5::create_file(tmp.path().string());
     write_root_attributes(file.get(), mcap_path, sum);
     for (const auto& e : episodes) {
       EpisodeData d;
@@ -456,10 +530,9 @@ ExportReport export_hdf5(const fs::path& mcap_path, const fs::path& h5_path, con
       write_episode(file.get(), ex.group.substr(1), e, d, options.deflate, ex);
       rep.episodes.push_back(std::move(ex));
     }
+    file.close(tmp.path().string());
   }
-  std::error_code ec;
-  fs::rename(tmp, h5_path, ec);
-  if (ec) throw RuntimeError("cannot move " + tmp.string() + " to " + h5_path.string() + ": " + ec.message());
+  tmp.commit();
   if (rep.undecodable > 0) {
     rep.warnings.push_back(std::to_string(rep.undecodable) + " samples could not be decoded and were skipped");
   }

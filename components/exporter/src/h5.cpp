@@ -34,6 +34,11 @@ Id write_numeric(hid_t parent, const std::string& name, hid_t file_type, hid_t m
 }  // namespace
 
 Id create_file(const std::string& path) {
+  // No exit-time library cleanup: it would flush a file that a failed export left open
+  // (its temporary file already removed) and crashed doing so after a write error (EFBIG).
+  // Every file kept is closed explicitly (Id::close). Must precede the first HDF5 call.
+  static const herr_t no_atexit = H5dont_atexit();
+  (void)no_atexit;
   // Track link creation order so that h5py lists episode_10 after episode_9.
   Id fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose, "H5Pcreate");
   check(H5Pset_link_creation_order(fcpl.get(), H5P_CRT_ORDER_TRACKED | H5P_CRT_ORDER_INDEXED),

@@ -36,6 +36,12 @@ class Id {
     if (id_ >= 0 && close_ != nullptr) close_(id_);
     id_ = -1;
   }
+  // Closes now and throws if that fails (closing a file flushes it: a full disk shows here).
+  void close(const std::string& what) {
+    const herr_t rc = id_ >= 0 && close_ != nullptr ? close_(id_) : 0;
+    id_ = -1;
+    if (rc < 0) throw RuntimeError("HDF5: closing " + what + " failed");
+  }
   hid_t get() const { return id_; }
 
  private:

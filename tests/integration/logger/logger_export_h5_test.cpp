@@ -133,5 +133,72 @@ TEST_F(Export, CliExportsThroughTheSameLibrary) {
   EXPECT_NE(bad.output.find("episode 9 is not in"), std::string::npos) << bad.output;
 }
 
+// Files in `dir` whose name contains ".tmp" (what a failed export could leave behind).
+std::vector<std::string> temporaries(const fs::path& dir) {
+  std::vector<std::string> t;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.path().filename().string().find(".tmp") != std::string::npos) t.push_back(e.path().string());
+  }
+  return t;
+}
+
+std::string sha256(const fs::path& p) {
+  const auto r = test::run_command("sha256sum " + quote(p), 30, false);
+  return r.output.substr(0, 64);
+}
+
+TEST_F(Export, RefusesToDestroyItsInputOrAnyNonHdf5FileAndLeavesNoTemporaryFile) {
+  const fs::path box = dir_ / "safe";
+  fs::create_directories(box / "folder");
+  const fs::path rec = box / "X.mcap";
+  fs::copy_file(mcap_, rec);
+  const std::string sum = sha256(rec);
+  ASSERT_EQ(sum.size(), 64u);
+  const std::string sa = test::sa_bin() + " export ";
+
+  // The output is the input (also through another spelling of the path): usage error, untouched.
+  for (const fs::path& out : {rec, box / "folder" / ".." / "X.mcap"}) {
+    const auto r = test::run_command(sa + quote(rec) + " --hdf5 " + quote(out), 60);
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("is the recording being exported"), std::string::npos) << r.output;
+    EXPECT_EQ(test::run_command("cmp " + quote(rec) + " " + quote(mcap_), 30).exit_code, 0) << "X.mcap changed";
+    EXPECT_EQ(sha256(rec), sum);
+  }
+  // A directory (`--hdf5 /tmp` used to leave /tmp.tmp behind) and an existing non-HDF5 file.
+  {
+    const auto r = test::run_command(sa + quote(rec) + " --hdf5 " + quote(box / "folder"), 60);
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("is a directory"), std::string::npos) << r.output;
+    const fs::path notes = box / "notes.txt";
+    std::ofstream(notes) << "not a dataset\n";
+    const auto n = test::run_command(sa + quote(rec) + " --hdf5 " + quote(notes) + " --force", 60);
+    EXPECT_EQ(n.exit_code, 2) << n.output;
+    EXPECT_NE(n.output.find(notes.string() + " exists and is not an HDF5 file"), std::string::npos) << n.output;
+    EXPECT_EQ(slurp(notes), "not a dataset\n");
+  }
+  // An existing HDF5 file is replaced only with --force.
+  const fs::path h5 = box / "out.h5";
+  ASSERT_EQ(test::run_command(sa + quote(rec) + " --hdf5 " + quote(h5) + " --quiet", 120).exit_code, 0);
+  EXPECT_TRUE(exporter::is_hdf5_file(h5));
+  EXPECT_FALSE(exporter::is_hdf5_file(rec));
+  const std::string h5_sum = sha256(h5);
+  const auto again = test::run_command(sa + quote(rec) + " --hdf5 " + quote(h5), 60);
+  EXPECT_EQ(again.exit_code, 2) << again.output;
+  EXPECT_NE(again.output.find("--force"), std::string::npos) << again.output;
+  EXPECT_EQ(sha256(h5), h5_sum);
+  EXPECT_EQ(test::run_command(sa + quote(rec) + " --hdf5 " + quote(h5) + " --force --quiet", 120).exit_code, 0);
+  // A write that fails half-way (file size limit; SIGXFSZ ignored so write(2) fails with
+  // EFBIG): exit 1, the old output intact, no temporary file left.
+  const auto cut = test::run_command("trap '' XFSZ; ulimit -f 64; " + sa + quote(rec) + " --hdf5 " + quote(h5) +
+                                         " --force",
+                                     120);
+  EXPECT_EQ(cut.exit_code, 1) << cut.output;
+  EXPECT_TRUE(exporter::is_hdf5_file(h5));
+  EXPECT_EQ(check(h5, write_spec({0, 1})).exit_code, 0) << "the previous export is still whole";
+  EXPECT_EQ(temporaries(box), std::vector<std::string>{});
+  EXPECT_EQ(temporaries(box / "folder"), std::vector<std::string>{});
+  EXPECT_EQ(sha256(rec), sum);
+}
+
 }  // namespace
 }  // namespace sa::logger_test

@@ -22,6 +22,7 @@ struct ExportOptions {
   bool images = true;                 // include camera images when present
   bool whole_if_no_episodes = true;   // no episode index in the file: export everything as episode 0
   int deflate = 0;                    // gzip level 0..9 for the numeric datasets (0: none)
+  bool overwrite = true;              // replace an existing HDF5 output (`sa export` needs --force)
 };
 
 struct EpisodeExport {
@@ -38,11 +39,18 @@ struct ExportReport {
   std::vector<std::string> warnings;  // e.g. no episode index, a stream missing
 };
 
-// Writes `h5_path` (replaced if it exists). Throws sa::ConfigError for an episode index
-// that is not in the file, sa::RuntimeError (mcap::Error) for an unreadable recording
-// (without a summary: run `sa recording recover` first) or an HDF5 failure.
+// Writes `h5_path` through a temporary file beside it (".<name>.tmp-XXXXXX", renamed over
+// `h5_path` at the end and removed on every failure), so an existing output is either
+// replaced whole or left as it was. Throws sa::ConfigError, before writing anything, when
+// `h5_path` is the recording itself, a directory, an existing file that is not HDF5, an
+// existing HDF5 file without options.overwrite, or in a folder that does not exist, and for
+// an episode index that is not in the file; sa::RuntimeError (mcap::Error) for an unreadable
+// recording (without a summary: run `sa recording recover` first) or an HDF5 failure.
 ExportReport export_hdf5(const std::filesystem::path& mcap_path, const std::filesystem::path& h5_path,
                          const ExportOptions& options = {});
+
+// True when `path` is an HDF5 file (format signature at offset 0, 512, 1024, ...).
+bool is_hdf5_file(const std::filesystem::path& path);
 
 // "0,2,5-7" -> {0, 2, 5, 6, 7}. Throws ConfigError.
 std::vector<uint32_t> parse_episode_list(const std::string& text);
