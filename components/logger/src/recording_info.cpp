@@ -74,7 +74,7 @@ std::vector<EpisodeSummary> read_episodes(const mcap::Reader& reader) {
   return out;
 }
 
-RecordingSummary summarize_recording(const std::filesystem::path& path) {
+RecordingSummary summarize_recording(const std::filesystem::path& path, bool verify) {
   RecordingSummary s;
   s.path = path;
   mcap::Reader r(path);
@@ -110,6 +110,14 @@ RecordingSummary summarize_recording(const std::filesystem::path& path) {
     }
   }
   s.duration_s = s.end_ns > s.start_ns ? static_cast<double>(s.end_ns - s.start_ns) * 1e-9 : 0.0;
+  std::optional<mcap::VerifyReport> check;
+  if (verify) {
+    check = r.verify();
+    s.verified = true;
+    for (const auto& f : check->failures) {
+      s.problems.push_back(f.what + " @ byte " + std::to_string(f.offset) + ": " + f.detail);
+    }
+  }
   if (s.has_summary) {
     s.episodes = read_episodes(r);
     for (const auto& mi : r.metadata_indexes()) {
@@ -131,6 +139,14 @@ RecordingSummary summarize_recording(const std::filesystem::path& path) {
       t.lost = lost == s.recording->end() ? 0 : metadata_u64(*s.recording, "lost/" + c.topic);
       if (recv != s.recording->end()) t.received = metadata_u64(*s.recording, "received/" + c.topic);
     }
+    if (check) {
+      auto in = check->channel_messages.find(id);
+      t.readable = in == check->channel_messages.end() ? 0 : in->second;
+      if (s.has_summary && *t.readable != t.messages) {
+        s.problems.push_back("topic " + c.topic + ": the summary counts " + std::to_string(t.messages) +
+                             " messages, the data holds " + std::to_string(*t.readable) + " readable ones");
+      }
+    }
     s.topics.push_back(std::move(t));
   }
   std::sort(s.topics.begin(), s.topics.end(), [](const auto& a, const auto& b) { return a.topic < b.topic; });
@@ -144,6 +160,16 @@ std::string format_table(const RecordingSummary& s) {
   if (!s.has_summary) {
     o << "summary:   MISSING (" << s.summary_problem << ") -- counts below are from a scan; run "
       << "`sa recording recover " << s.path.string() << "`\n";
+  }
+  if (s.verified) {
+    if (s.problems.empty()) {
+      o << "verified:  ok (every CRC, the indexes and the summary agree with the data)\n";
+    } else {
+      o << "verified:  DAMAGED, " << s.problems.size() << " problems (the summary below may not match the data):\n";
+      for (const auto& p : s.problems) o << "  " << p << "\n";
+    }
+  } else {
+    o << "verified:  no (--fast: the summary only)\n";
   }
   if (s.staging_present) {
     o << "staging:   " << staging_path(s.path).string()
@@ -174,13 +200,16 @@ std::string format_table(const RecordingSummary& s) {
   }
   char line[512];
   o << "\n";
-  std::snprintf(line, sizeof line, "%-*s  %-*s  %-7s  %10s  %9s  %6s\n", static_cast<int>(w), "topic",
-                static_cast<int>(wt), "type", "qos", "messages", "rate Hz", "lost");
+  std::snprintf(line, sizeof line, "%-*s  %-*s  %-7s  %10s  %9s  %6s  %s\n", static_cast<int>(w), "topic",
+                static_cast<int>(wt), "type", "qos", "messages", "rate Hz", "lost", s.verified ? "readable" : "");
   o << line;
   for (const auto& t : s.topics) {
-    std::snprintf(line, sizeof line, "%-*s  %-*s  %-7s  %10llu  %9.1f  %6s\n", static_cast<int>(w), t.topic.c_str(),
-                  static_cast<int>(wt), t.type.c_str(), t.qos.c_str(), static_cast<unsigned long long>(t.messages),
-                  t.rate_hz, t.lost ? std::to_string(*t.lost).c_str() : "-");
+    const std::string readable =
+        !t.readable ? "" : *t.readable == t.messages ? "all" : std::to_string(*t.readable) + " (differs)";
+    const std::string lost = t.lost ? std::to_string(*t.lost) : "-";
+    std::snprintf(line, sizeof line, "%-*s  %-*s  %-7s  %10llu  %9.1f  %6s  %s\n", static_cast<int>(w),
+                  t.topic.c_str(), static_cast<int>(wt), t.type.c_str(), t.qos.c_str(),
+                  static_cast<unsigned long long>(t.messages), t.rate_hz, lost.c_str(), readable.c_str());
     o << line;
   }
   o << "\nepisodes:  " << s.episodes.size() << "\n";
@@ -221,7 +250,13 @@ std::string format_json(const RecordingSummary& s) {
   }
   o << "],\n  \"start_ns\": " << s.start_ns << ",\n  \"end_ns\": " << s.end_ns << ",\n  \"duration_s\": "
     << fmt("%.6f", s.duration_s) << ",\n  \"staging_present\": " << (s.staging_present ? "true" : "false")
-    << ",\n  \"topics\": [";
+    << ",\n  \"verified\": " << (s.verified ? "true" : "false") << ",\n  \"problems\": [";
+  first = true;
+  for (const auto& p : s.problems) {
+    o << (first ? "" : ", ") << json_quote(p);
+    first = false;
+  }
+  o << "],\n  \"topics\": [";
   first = true;
   for (const auto& t : s.topics) {
     o << (first ? "\n" : ",\n") << "    {\"topic\": " << json_quote(t.topic) << ", \"type\": " << json_quote(t.type)
@@ -229,6 +264,7 @@ std::string format_json(const RecordingSummary& s) {
       << fmt("%.3f", t.rate_hz);
     if (t.lost) o << ", \"lost\": " << *t.lost;
     if (t.received) o << ", \"received\": " << *t.received;
+    if (t.readable) o << ", \"readable\": " << *t.readable;
     o << "}";
     first = false;
   }

@@ -1,6 +1,7 @@
 #include "metadata_value.hpp"
 #include "sa/logger/recording_recover.hpp"
 
+#include <algorithm>
 #include <map>
 
 #include "sa/logger/recording_info.hpp"
@@ -13,7 +14,93 @@ namespace fs = std::filesystem;
 
 namespace {
 
+std::string topic_of(const mcap::RecoverReport& rep, uint16_t id) {
+  auto it = rep.topics.find(id);
+  return it == rep.topics.end() ? "channel " + std::to_string(id) : it->second;
+}
+
+// Recounts the episode in the recovered file and attributes what the dropped chunks of
+// `rep` held in its log-time range. Only messages before `cut` count (later ones are
+// replaced by the staging copy). Returns nullopt when nothing was lost.
+std::optional<EpisodeLoss> episode_loss(mcap::Reader& r, const EpisodeSummary& e, const mcap::RecoverReport& rep,
+                                        uint64_t cut) {
+  EpisodeLoss loss;
+  loss.index = e.index;
+  loss.recorded = e.messages;
+  mcap::ReadOptions ro;
+  ro.start_time = e.start_ns;
+  ro.end_time = e.end_ns;
+  r.read_messages(ro, [&](const mcap::MessageView& m) {
+    if (m.log_time < cut) ++loss.recovered;
+    return true;
+  });
+  for (const auto& d : rep.dropped_chunks) {
+    if (d.end_time < e.start_ns || d.start_time > e.end_ns) continue;
+    uint64_t lo = UINT64_MAX, hi = 0;
+    for (const auto& [id, times] : d.index_log_times) {
+      for (const uint64_t t : times) {
+        if (t < e.start_ns || t > e.end_ns) continue;
+        ++loss.lost_per_topic[topic_of(rep, id)];
+        lo = std::min(lo, t);
+        hi = std::max(hi, t);
+      }
+    }
+    if (d.index_log_times.empty()) {
+      // No index: the chunk's time range is all there is to say.
+      lo = std::max(d.start_time, e.start_ns);
+      hi = std::min(d.end_time, e.end_ns);
+    }
+    if (lo <= hi) loss.spans_ns.emplace_back(lo, hi);
+  }
+  uint64_t attributed = 0;
+  for (const auto& [t, n] : loss.lost_per_topic) attributed += n;
+  if (loss.recovered == loss.recorded && attributed == 0) return std::nullopt;
+  return loss;
+}
+
+// Rewrites an episode record's health with the loss in front of the recorded verdict.
+void apply_loss(mcap::KeyValueMap& ep, EpisodeLoss& loss) {
+  const std::string health = ep.count("health") ? ep.at("health") : "ok";
+  const std::string codes = ep.count("health_codes") ? ep.at("health_codes") : "ok";
+  uint64_t attributed = 0;
+  std::string per;
+  for (const auto& [t, n] : loss.lost_per_topic) {
+    attributed += n;
+    per += (per.empty() ? "" : ", ") + t + " " + std::to_string(n);
+  }
+  std::string spans;
+  for (const auto& [a, b] : loss.spans_ns) {
+    spans += (spans.empty() ? "" : ", ") + ("[" + std::to_string(a) + ", " + std::to_string(b) + "]");
+  }
+  const uint64_t missing = loss.recorded > loss.recovered ? loss.recorded - loss.recovered : 0;
+  const uint64_t lost = std::max(missing, attributed);
+  std::string reason;
+  if (lost > 0) {
+    reason = "recovery lost " + std::to_string(lost) + " messages" + (per.empty() ? "" : " (" + per + ")") +
+             (spans.empty() ? "" : " in log time " + spans + " ns");
+  } else {
+    reason = "recovery found " + std::to_string(loss.recovered - loss.recorded) + " more messages than the " +
+             std::to_string(loss.recorded) + " recorded (repeated data?)";
+  }
+  const std::string recorded_reasons = health.rfind("bad: ", 0) == 0 ? health.substr(5) : "";
+  loss.health_before = health;
+  loss.health_after = "bad: " + reason + (recorded_reasons.empty() ? "" : "; " + recorded_reasons);
+  ep["health_recorded"] = health;
+  ep["health"] = loss.health_after;
+  const std::string code = lost > 0 ? "recovery_lost:" + std::to_string(lost)
+                                    : "recovery_extra:" + std::to_string(loss.recovered - loss.recorded);
+  ep["health_codes"] = code + (codes == "ok" || codes.empty() ? "" : "," + codes);
+  ep["messages_recorded"] = std::to_string(loss.recorded);
+  ep["messages"] = std::to_string(loss.recovered);
+  ep["recovery_lost"] = std::to_string(lost);
+  if (!spans.empty()) ep["recovery_lost_spans_ns"] = spans;
+}
+
 }  // namespace
+
+bool RecordingRecoverReport::data_lost() const {
+  return main.data_lost() || (staging && staging->data_lost()) || !episode_losses.empty();
+}
 
 RecordingRecoverReport recover_recording(const fs::path& in, const fs::path& out,
                                          const RecordingRecoverOptions& options) {
@@ -34,30 +121,33 @@ RecordingRecoverReport recover_recording(const fs::path& in, const fs::path& out
   rep.main = mcap::recover(in, tmp_main, ro);
 
   const fs::path staging = staging_path(in);
-  bool have_staging = false;
+  std::optional<mcap::Reader> rs;
   if (options.merge_staging && fs::exists(staging)) {
     try {
       rep.staging = mcap::recover(staging, tmp_staging, ro);
-      have_staging = true;
+      rs.emplace(tmp_staging);
     } catch (const mcap::Error&) {
       // A staging file cut before its header is complete holds nothing to save.
-      have_staging = false;
+      rep.staging.reset();
     }
   }
 
-  if (!have_staging) {
-    mcap::Reader r(tmp_main);
+  mcap::Reader rm(tmp_main);
+  const bool staged_any = rs && rs->statistics() && rs->statistics()->message_count > 0;
+  const uint64_t cut = staged_any ? rs->statistics()->message_start_time : UINT64_MAX;
+
+  // Episodes whose messages recovery could not keep.
+  std::map<uint32_t, EpisodeLoss> losses;
+  for (const auto& e : read_episodes(rm)) {
+    if (auto loss = episode_loss(rm, e, rep.main, cut)) losses.emplace(e.index, std::move(*loss));
+  }
+
+  if (!rs && losses.empty()) {
     rep.messages = rep.main.messages;
-    rep.episodes = read_episodes(r).size();
+    rep.episodes = read_episodes(rm).size();
     fs::rename(tmp_main, out);
     return rep;
   }
-
-  mcap::Reader rm(tmp_main);
-  mcap::Reader rs(tmp_staging);
-  const auto& st = rs.statistics();
-  const bool staged_any = st && st->message_count > 0;
-  const uint64_t cut = staged_any ? st->message_start_time : UINT64_MAX;
 
   mcap::Writer w;
   mcap::WriterOptions wo;
@@ -69,16 +159,17 @@ RecordingRecoverReport recover_recording(const fs::path& in, const fs::path& out
   // The staging file was created with the main file's ids; channels first seen during the
   // episode are in both. Remap only if an id somehow means something else.
   std::map<uint16_t, uint16_t> remap;
-  for (const auto& [id, s] : rs.schemas()) {
-    auto it = rm.schemas().find(id);
-    if (it == rm.schemas().end()) w.add_schema(s);
-  }
-  for (const auto& [id, c] : rs.channels()) {
-    auto it = rm.channels().find(id);
-    if (it == rm.channels().end()) {
-      w.add_channel(c);
-    } else if (it->second.topic != c.topic) {
-      remap[id] = w.add_channel(c.schema_id, c.topic, c.message_encoding, c.metadata);
+  if (rs) {
+    for (const auto& [id, s] : rs->schemas()) {
+      if (rm.schemas().find(id) == rm.schemas().end()) w.add_schema(s);
+    }
+    for (const auto& [id, c] : rs->channels()) {
+      auto it = rm.channels().find(id);
+      if (it == rm.channels().end()) {
+        w.add_channel(c);
+      } else if (it->second.topic != c.topic) {
+        remap[id] = w.add_channel(c.schema_id, c.topic, c.message_encoding, c.metadata);
+      }
     }
   }
 
@@ -92,41 +183,55 @@ RecordingRecoverReport recover_recording(const fs::path& in, const fs::path& out
     return true;
   });
   uint64_t first = 0, last = 0;
-  rs.read_messages({}, [&](const mcap::MessageView& m) {
-    auto it = remap.find(m.channel->id);
-    w.write_message(it == remap.end() ? m.channel->id : it->second, m.sequence, m.log_time, m.publish_time, m.data);
-    if (rep.staged_messages == 0) first = m.log_time;
-    last = m.log_time;
-    ++rep.staged_messages;
-    return true;
-  });
+  if (rs) {
+    rs->read_messages({}, [&](const mcap::MessageView& m) {
+      auto it = remap.find(m.channel->id);
+      w.write_message(it == remap.end() ? m.channel->id : it->second, m.sequence, m.log_time, m.publish_time, m.data);
+      if (rep.staged_messages == 0) first = m.log_time;
+      last = m.log_time;
+      ++rep.staged_messages;
+      return true;
+    });
+  }
   rep.messages += rep.staged_messages;
 
   uint32_t next_index = 0;
   for (const auto& mi : rm.metadata_indexes()) {
-    const mcap::Metadata md = rm.read_metadata(mi);
+    mcap::Metadata md = rm.read_metadata(mi);
     if (md.name == "episode") {
-      next_index = std::max<uint32_t>(next_index, static_cast<uint32_t>(metadata_u64(md.metadata, "index") + 1));
+      const auto index = static_cast<uint32_t>(metadata_u64(md.metadata, "index"));
+      next_index = std::max<uint32_t>(next_index, index + 1);
       ++rep.episodes;
+      if (auto it = losses.find(index); it != losses.end()) {
+        apply_loss(md.metadata, it->second);
+        rep.episode_losses.push_back(it->second);
+      }
     }
     w.add_metadata(md.name, md.metadata);
   }
   for (const auto& ai : rm.attachment_indexes()) w.add_attachment(rm.read_attachment(ai));
 
-  mcap::KeyValueMap ep;
-  for (const auto& mi : rs.metadata_indexes()) {
-    const mcap::Metadata md = rs.read_metadata(mi);
-    if (md.name == "episode_open") ep = md.metadata;
+  if (rs) {
+    mcap::KeyValueMap ep;
+    for (const auto& mi : rs->metadata_indexes()) {
+      const mcap::Metadata md = rs->read_metadata(mi);
+      if (md.name == "episode_open") ep = md.metadata;
+    }
+    ep["index"] = std::to_string(next_index);
+    ep["end_reason"] = "logger_crash";
+    ep["health"] = "bad: the logger stopped during the episode (recovered)";
+    ep["health_codes"] = "logger_crash";
+    if (rep.staging->data_lost()) {
+      ep["health"] += "; recovery dropped " + std::to_string(rep.staging->bad_chunks) +
+                      " damaged chunks of the staging file";
+      ep["health_codes"] += ",recovery_lost_chunks:" + std::to_string(rep.staging->bad_chunks);
+    }
+    ep["messages"] = std::to_string(rep.staged_messages);
+    ep["start_ns"] = std::to_string(first);
+    ep["end_ns"] = std::to_string(last);
+    w.add_metadata("episode", ep);
+    ++rep.episodes;
   }
-  ep["index"] = std::to_string(next_index);
-  ep["end_reason"] = "logger_crash";
-  ep["health"] = "bad: the logger stopped during the episode (recovered)";
-  ep["health_codes"] = "logger_crash";
-  ep["messages"] = std::to_string(rep.staged_messages);
-  ep["start_ns"] = std::to_string(first);
-  ep["end_ns"] = std::to_string(last);
-  w.add_metadata("episode", ep);
-  ++rep.episodes;
   w.close();
   fs::rename(tmp_out, out);
   return rep;

@@ -192,6 +192,14 @@ struct Reader::Impl {
     }
     std::sort(chunk_indexes.begin(), chunk_indexes.end(),
               [](const ChunkIndex& a, const ChunkIndex& b) { return a.chunk_start_offset < b.chunk_start_offset; });
+    // A chunk listed twice (or overlapping another) would be read twice through the index.
+    for (std::size_t i = 1; i < chunk_indexes.size(); ++i) {
+      const ChunkIndex& a = chunk_indexes[i - 1];
+      if (a.chunk_length > chunk_indexes[i].chunk_start_offset - a.chunk_start_offset) {
+        throw ParseError("the ChunkIndex records for the chunks @ byte " + std::to_string(a.chunk_start_offset) +
+                         " and @ byte " + std::to_string(chunk_indexes[i].chunk_start_offset) + " overlap");
+      }
+    }
   }
 
   // ---- chunks ---------------------------------------------------------------
@@ -615,6 +623,9 @@ VerifyReport Reader::verify() const {
     in_index_run = false;
   };
 
+  // Chunks by (CRC, size) for spotting byte-identical repeats.
+  std::map<std::pair<std::uint32_t, std::uint64_t>, std::vector<std::uint64_t>> seen_chunks;
+
   Bytes scratch;
   std::uint64_t pos = m.header_end;
   RecordRef rec;
@@ -639,6 +650,17 @@ VerifyReport Reader::verify() const {
           chunk_indexed.clear();
           const auto ch = detail::parse_chunk(rec.content);
           chunks_found[at] = ChunkFound{detail::kRecordHeaderSize + rec.content.size(), ch};
+          auto& same = seen_chunks[{ch.uncompressed_crc, rec.content.size()}];
+          const auto original = std::find_if(same.begin(), same.end(), [&](std::uint64_t o) {
+            return std::memcmp(m.buf.data() + o, m.buf.data() + at, pos - at) == 0;
+          });
+          const bool repeat = original != same.end();
+          if (repeat) {
+            ++r.duplicate_chunks;
+            failure("duplicate chunk", at, "byte-identical to the chunk @ byte " + std::to_string(*original));
+          } else {
+            same.push_back(at);
+          }
           std::span<const std::byte> records;
           try {
             records = detail::chunk_records(ch, scratch);
@@ -646,10 +668,12 @@ VerifyReport Reader::verify() const {
             failure("chunk decompression", at, e.what());
             break;
           }
+          bool trusted = !repeat;
           if (ch.uncompressed_crc != 0) {
             const std::uint32_t crc = detail::crc32(records);
             if (crc != ch.uncompressed_crc) {
               failure("chunk CRC", at, "computed " + hex32(crc) + ", record says " + hex32(ch.uncompressed_crc));
+              trusted = false;
             }
           }
           std::uint64_t p = 0;
@@ -668,6 +692,7 @@ VerifyReport Reader::verify() const {
               chunk_msgs[p] = Msg{msg.channel_id, msg.log_time};
               ++chunk_counts[msg.channel_id];
               ++per_channel[msg.channel_id];
+              if (trusted) ++r.channel_messages[msg.channel_id];
               ++r.messages_checked;
               lo = std::min(lo, msg.log_time);
               hi = std::max(hi, msg.log_time);
@@ -703,11 +728,14 @@ VerifyReport Reader::verify() const {
           }
           break;
         }
-        case Opcode::message:
-          ++per_channel[detail::parse_message(rec.content).channel_id];
+        case Opcode::message: {
+          const std::uint16_t id = detail::parse_message(rec.content).channel_id;
+          ++per_channel[id];
+          ++r.channel_messages[id];
           ++messages_outside;
           ++r.messages_checked;
           break;
+        }
         case Opcode::attachment: {
           bool ok = false;
           const Attachment a = detail::parse_attachment(rec.content, &ok);

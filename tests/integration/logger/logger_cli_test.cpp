@@ -1,12 +1,15 @@
-// The recording CLIs: `sa recording info` (table and --json), `sa recording play`
-// (republishes with the original timing, bytes unchanged, sa/command left out by default)
-// and a smoke run of `sa bench record --json`.
+// The recording CLIs: `sa recording info` (table and --json, verified by default),
+// `sa recording recover` on damaged recordings (a chunk failing its CRC, a repeated chunk:
+// exit codes, what was lost, the episode's health, the result read back by Foxglove's
+// @mcap/core), `sa recording play` (republishes with the original timing, bytes unchanged,
+// sa/command left out by default) and a smoke run of `sa bench record --json`.
 #include <dds/dds.h>
 #include <dds/ddsi/ddsi_serdata.h>
 
 #include "logger_test_util.hpp"
 #include "sa/dds/endpoint.hpp"
 #include "sa/dds/topic_registry.hpp"
+#include "sa/logger/recording_info.hpp"
 
 namespace sa::logger_test {
 namespace {
@@ -23,7 +26,8 @@ class Cli : public testing::Test {
                      "          events: [{t: 0.01, kind: trial_start, detail: \"task=B method=bilateral\"},\n"
                      "                   {t: 0.25, kind: trial_end, detail: \"outcome=timeout t_entire_s=0.24\"}]\n"
                      "          commands: [{t: 0.1, args: \"start\", target: nobody}]\n"
-                     "      - type: logger\n        rate_hz: 1000\n        params: {out: \"" + file_.string() + "\"}\n",
+                     "      - type: logger\n        rate_hz: 1000\n        params: {out: \"" + file_.string() +
+                     "\", chunk_kb: 16}\n",
                  300);
   }
   static void TearDownTestSuite() { fs::remove_all(dir_); }
@@ -65,6 +69,141 @@ TEST_F(Cli, InfoOnATruncatedFileSaysToRecover) {
   const auto bad = test::run_command(test::sa_bin() + " recording info /etc/hostname", 60);
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.output.find("error"), std::string::npos) << bad.output;
+}
+
+// A chunk of the recording that lies inside its episode, and how many messages it holds
+// (read from the intact file).
+struct EpisodeChunk {
+  mcap::ChunkIndex index;
+  uint64_t messages = 0;
+  uint64_t total = 0;  // messages in the whole file
+};
+
+EpisodeChunk chunk_inside_the_episode(const fs::path& file) {
+  mcap::Reader r(file);
+  const auto eps = logger::read_episodes(r);
+  EXPECT_EQ(eps.size(), 1u);
+  std::vector<mcap::ChunkIndex> inside;
+  for (const auto& ci : r.chunk_indexes()) {
+    if (ci.message_start_time >= eps.at(0).start_ns && ci.message_end_time <= eps.at(0).end_ns) inside.push_back(ci);
+  }
+  EXPECT_GE(inside.size(), 2u) << "chunk_kb 16 gives the episode several chunks";
+  EpisodeChunk c;
+  c.index = inside.at(inside.size() / 2);
+  r.read_messages({}, [&](const mcap::MessageView& m) {
+    ++c.total;
+    if (m.chunk_offset == c.index.chunk_start_offset) ++c.messages;
+    return true;
+  });
+  return c;
+}
+
+std::vector<char> bytes_of(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void write_file(const fs::path& p, const std::vector<char>& b) {
+  std::ofstream(p, std::ios::binary | std::ios::trunc).write(b.data(), static_cast<std::streamsize>(b.size()));
+}
+
+// Foxglove's @mcap/core reads `file` and must count `messages`.
+void expect_node_reads(const fs::path& file, uint64_t messages) {
+  fs::path node_dir;
+  const std::string err = prepare_node_dir(node_dir);
+  ASSERT_TRUE(err.empty()) << err;
+  const fs::path expect = file.string() + ".expect.json";
+  std::ofstream(expect) << "{\"messageCount\": " << messages << "}\n";
+  const auto v = test::run_command("node " + quote(node_dir / "validate.mjs") + " " + quote(file) + " --expect-json " +
+                                       quote(expect),
+                                   240, false);
+  EXPECT_EQ(v.exit_code, 0) << v.output;
+}
+
+TEST_F(Cli, RecoverOnAChunkFailingItsCrcExitsWithTheLossAndTheEpisodeBad) {
+  const auto chunk = chunk_inside_the_episode(file_);
+  ASSERT_GT(chunk.messages, 0u);
+  const fs::path damaged = dir_ / "crc.mcap";
+  auto b = bytes_of(file_);
+  b[chunk.index.chunk_start_offset + chunk.index.chunk_length / 2] ^= 0x10;
+  write_file(damaged, b);
+
+  // info verifies by default and names the chunk; --fast reads only the (intact) summary.
+  const auto info = test::run_command(test::sa_bin() + " recording info " + quote(damaged), 60);
+  EXPECT_EQ(info.exit_code, 3) << info.output;
+  EXPECT_NE(info.output.find("DAMAGED"), std::string::npos) << info.output;
+  EXPECT_NE(info.output.find("@ byte " + std::to_string(chunk.index.chunk_start_offset)), std::string::npos)
+      << info.output;
+  EXPECT_EQ(test::run_command(test::sa_bin() + " recording info --fast " + quote(damaged), 60).exit_code, 0);
+
+  const fs::path fixed = dir_ / "crc_fixed.mcap";
+  const auto r = test::run_command(test::sa_bin() + " recording recover " + quote(damaged) + " --out " + quote(fixed) +
+                                       " --json",
+                                   120, false);
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  const fs::path json = dir_ / "recover.json";
+  std::ofstream(json) << r.output;
+  const auto py = test::run_command(
+      python3() + " -c \"import json; d = json.load(open('" + json.string() + "')); "
+                  "assert d['data_lost'] is True and d['dropped_chunks'] == 1, d; "
+                  "assert d['lost_messages'] == " + std::to_string(chunk.messages) + ", d; "
+                  "assert d['messages'] == " + std::to_string(chunk.total - chunk.messages) + ", d; "
+                  "e = d['episodes_damaged']; assert len(e) == 1 and e[0]['index'] == 0, e; "
+                  "assert e[0]['health'].startswith('bad: recovery lost " + std::to_string(chunk.messages) +
+          " messages'), e; print('ok')\"",
+      60);
+  EXPECT_EQ(py.exit_code, 0) << py.output << "\n" << r.output;
+  // The human form names the file and says what was lost.
+  const auto human = test::run_command(test::sa_bin() + " recording recover " + quote(damaged) + " --out " +
+                                           quote(dir_ / "crc_fixed2.mcap"),
+                                       120);
+  EXPECT_EQ(human.exit_code, 3);
+  EXPECT_NE(human.output.find(damaged.string() + ": data lost: " + std::to_string(chunk.messages) + " messages"),
+            std::string::npos)
+      << human.output;
+  EXPECT_NE(human.output.find("dropped the chunk @ byte " + std::to_string(chunk.index.chunk_start_offset)),
+            std::string::npos)
+      << human.output;
+
+  // The recovered file is sound, its episode is not ok, and an independent reader agrees.
+  const auto s = logger::summarize_recording(fixed, true);
+  EXPECT_TRUE(s.problems.empty()) << s.problems.front();
+  ASSERT_EQ(s.episodes.size(), 1u);
+  EXPECT_EQ(s.episodes[0].health.rfind("bad: recovery lost " + std::to_string(chunk.messages) + " messages", 0), 0u)
+      << s.episodes[0].health;
+  EXPECT_EQ(test::run_command(test::sa_bin() + " recording info " + quote(fixed), 60).exit_code, 0);
+  expect_node_reads(fixed, chunk.total - chunk.messages);
+}
+
+TEST_F(Cli, RecoverOnARepeatedChunkRemovesTheRepeatAndSaysSo) {
+  const auto chunk = chunk_inside_the_episode(file_);
+  const fs::path damaged = dir_ / "repeated.mcap";
+  auto b = bytes_of(file_);
+  const auto from = static_cast<std::ptrdiff_t>(chunk.index.chunk_start_offset);
+  const auto to = from + static_cast<std::ptrdiff_t>(chunk.index.chunk_length + chunk.index.message_index_length);
+  const std::vector<char> copy(b.begin() + from, b.begin() + to);
+  b.insert(b.begin() + to, copy.begin(), copy.end());
+  write_file(damaged, b);
+
+  const auto info = test::run_command(test::sa_bin() + " recording info " + quote(damaged), 60);
+  EXPECT_NE(info.exit_code, 0) << info.output;
+  EXPECT_NE(info.output.find("duplicate chunk @ byte " + std::to_string(to)), std::string::npos) << info.output;
+
+  const fs::path fixed = dir_ / "repeated_fixed.mcap";
+  const auto r = test::run_command(test::sa_bin() + " recording recover " + quote(damaged) + " --out " + quote(fixed),
+                                   120);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("removed the duplicate chunk @ byte " + std::to_string(to) + " (a copy of the chunk @ byte " +
+                          std::to_string(from) + "): " + std::to_string(chunk.messages) + " messages kept once"),
+            std::string::npos)
+      << r.output;
+  const auto s = logger::summarize_recording(fixed, true);
+  EXPECT_TRUE(s.problems.empty());
+  EXPECT_EQ(s.messages, chunk.total);
+  ASSERT_EQ(s.episodes.size(), 1u);
+  EXPECT_EQ(s.episodes[0].health, logger::summarize_recording(file_).episodes.at(0).health)
+      << "nothing was lost: the recorded verdict stays";
+  expect_node_reads(fixed, chunk.total);
 }
 
 struct Receiver {

@@ -8,7 +8,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <random>
 #include <thread>
@@ -234,48 +236,55 @@ TEST(RecordingWriter, DropsAreCountedWhenTheQueueIsFull) {
   EXPECT_EQ(read_all(file).size(), accepted);
 }
 
-// Runs `body` in a child process that reports readiness through a pipe and is then
-// SIGKILLed, as the logger would be.
-// The child signals on `fd` when it is ready to be killed and then waits for the kill inside
-// the body (wait_for_kill), so that its writer is still alive when the SIGKILL lands: a
-// body that returned would destroy the writer, which closes the recording cleanly.
-[[noreturn]] void wait_for_kill() {
-  for (;;) pause();
-}
+// Runs `body` in a child process, as the logger would run, and SIGKILLs it once the body
+// calls `ready()`. ready() tells the parent and then blocks until the kill, so the body's
+// writer is alive when the SIGKILL lands whatever the scheduling: a body that could return
+// after signalling would destroy its writer, whose close() commits the open episode and
+// removes the staging file, racing the parent's kill (the cause of the flaky "staging file
+// missing" failures under load). A child that never gets ready is ended by an alarm, which
+// fails the test instead of hanging it.
+using Ready = std::function<void()>;
 
-void run_and_kill(const std::function<void(int fd)>& body) {
+void run_and_kill(const std::function<void(const Ready& ready)>& body) {
   int fds[2];
   ASSERT_EQ(pipe(fds), 0);
   const pid_t child = fork();
   ASSERT_GE(child, 0);
   if (child == 0) {
     close(fds[0]);
-    body(fds[1]);
-    for (;;) pause();
+    alarm(60);
+    const int fd = fds[1];
+    try {
+      body([fd] {
+        const char ok = 1;
+        (void)!write(fd, &ok, 1);
+        for (;;) pause();
+      });
+    } catch (...) {
+    }
+    _exit(3);  // returned or threw without ready(): the parent reads EOF and fails, the child runs no other test
   }
   close(fds[1]);
   char c = 0;
   ASSERT_EQ(read(fds[0], &c, 1), 1) << "child did not get ready";
   kill(child, SIGKILL);
   int status = 0;
-  waitpid(child, &status, 0);
-  EXPECT_TRUE(WIFSIGNALED(status));
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << "status " << status;
   close(fds[0]);
 }
 
 TEST(RecordingWriter, KilledOutsideAnEpisodeKeepsEveryFlushedMessage) {
   TempDir tmp;
   const auto file = tmp.path / "killed.mcap";
-  run_and_kill([&](int fd) {
+  run_and_kill([&](const Ready& ready) {
     RecordingWriter w;
     w.open(options(file));
     const uint16_t a = w.add_stream({"sa/a", "sa::msg::A", {}});
     for (uint64_t k = 1; k <= 3000; ++k) w.write_message(a, static_cast<uint32_t>(k), k, k, payload(k, 64));
     w.handoff();
     while (w.stats().flushed_messages < 3000) usleep(1000);
-    const char ok = 1;
-    (void)!write(fd, &ok, 1);
-    wait_for_kill();
+    ready();
   });
   const auto out = tmp.path / "fixed.mcap";
   const auto rep = recover_recording(file, out);
@@ -291,7 +300,7 @@ TEST(RecordingWriter, KilledOutsideAnEpisodeKeepsEveryFlushedMessage) {
 TEST(RecordingWriter, KilledDuringAnEpisodeRecoversItAsACrashedEpisode) {
   TempDir tmp;
   const auto file = tmp.path / "killed_ep.mcap";
-  run_and_kill([&](int fd) {
+  run_and_kill([&](const Ready& ready) {
     RecordingWriter w;
     w.open(options(file));
     const uint16_t a = w.add_stream({"sa/a", "sa::msg::A", {}});
@@ -303,11 +312,9 @@ TEST(RecordingWriter, KilledDuringAnEpisodeRecoversItAsACrashedEpisode) {
     }
     w.handoff();
     while (w.stats().flushed_messages < 1000 || w.stats().staged_flushed < 2000) usleep(1000);
-    const char ok = 1;
-    (void)!write(fd, &ok, 1);
-    wait_for_kill();
+    ready();
   });
-  ASSERT_TRUE(fs::exists(staging_path(file)));
+  ASSERT_TRUE(fs::exists(staging_path(file))) << "staging file missing: the episode was closed before the kill";
   const auto out = tmp.path / "fixed.mcap";
   const auto rep = recover_recording(file, out);
   EXPECT_EQ(rep.messages, 3000u);
@@ -372,6 +379,164 @@ TEST(RecordingRecover, InterruptedCommitIsReplacedByTheStagingCopy) {
   mcap::Reader r(file);
   EXPECT_TRUE(r.has_summary());
   EXPECT_EQ(read_episodes(r).size(), 1u);
+}
+
+// A recording as the logger writes it: messages outside episodes, episode 0 (600 messages
+// on sa/a and sa/b), more outside, episode 1 (400); both committed with health ok.
+void write_two_episodes(const fs::path& file, mcap::Compression c) {
+  RecordingWriter w;
+  auto o = options(file);
+  o.compression = c;
+  o.chunk_size = 8 * 1024;
+  w.open(o);
+  const uint16_t a = w.add_stream({"sa/a", "sa::msg::A", {}});
+  const uint16_t b = w.add_stream({"sa/b", "sa::msg::B", {}});
+  uint64_t t = 0;
+  auto put = [&](int n) {
+    for (int i = 0; i < n; ++i, ++t) {
+      w.write_message(t % 3 ? a : b, static_cast<uint32_t>(t), 1000 + t, t, payload(t, 64));
+    }
+  };
+  put(200);
+  w.begin_episode({{"task", "C"}});
+  put(600);
+  w.commit_episode({{"index", "0"}, {"health", "ok"}, {"health_codes", "ok"}});
+  put(200);
+  w.begin_episode({{"task", "D"}});
+  put(400);
+  w.commit_episode({{"index", "1"}, {"health", "ok"}, {"health_codes", "ok"}});
+  w.close();
+}
+
+// A chunk in the middle of episode 0, and the messages it holds (from the intact file).
+struct ChunkInEpisode {
+  mcap::ChunkIndex index;
+  std::vector<Msg> messages;
+  std::map<std::string, uint64_t> per_topic;
+  uint64_t first = UINT64_MAX, last = 0;
+};
+
+ChunkInEpisode chunk_in_episode_0(const fs::path& file) {
+  mcap::Reader r(file);
+  const auto eps = read_episodes(r);
+  std::vector<mcap::ChunkIndex> inside;
+  for (const auto& ci : r.chunk_indexes()) {
+    if (ci.message_start_time >= eps.at(0).start_ns && ci.message_end_time <= eps.at(0).end_ns) inside.push_back(ci);
+  }
+  EXPECT_GE(inside.size(), 3u);
+  ChunkInEpisode c;
+  c.index = inside.at(inside.size() / 2);
+  r.read_messages({}, [&](const mcap::MessageView& m) {
+    if (m.chunk_offset != c.index.chunk_start_offset) return true;
+    c.messages.push_back({m.channel->topic, m.sequence, m.log_time, m.publish_time, {m.data.begin(), m.data.end()}});
+    ++c.per_topic[m.channel->topic];
+    c.first = std::min<uint64_t>(c.first, m.log_time);
+    c.last = std::max<uint64_t>(c.last, m.log_time);
+    return true;
+  });
+  return c;
+}
+
+std::vector<std::byte> file_bytes(const fs::path& p) {
+  std::vector<std::byte> b(fs::file_size(p));
+  std::FILE* f = std::fopen(p.c_str(), "rb");
+  EXPECT_EQ(std::fread(b.data(), 1, b.size(), f), b.size());
+  std::fclose(f);
+  return b;
+}
+
+void put_file(const fs::path& p, const std::vector<std::byte>& b) {
+  std::FILE* f = std::fopen(p.c_str(), "wb");
+  EXPECT_EQ(std::fwrite(b.data(), 1, b.size(), f), b.size());
+  std::fclose(f);
+}
+
+TEST(RecordingRecover, ADamagedChunkMakesItsEpisodeBadWithTheLossPerTopicAndSpan) {
+  for (mcap::Compression c : {mcap::Compression::none, mcap::Compression::zstd}) {
+    SCOPED_TRACE(std::string(mcap::compression_name(c)));
+    TempDir tmp;
+    const auto file = tmp.path / "rec.mcap";
+    write_two_episodes(file, c);
+    const auto chunk = chunk_in_episode_0(file);
+    ASSERT_FALSE(chunk.messages.empty());
+    std::vector<Msg> want;
+    for (const auto& m : read_all(file)) {
+      if (std::find(chunk.messages.begin(), chunk.messages.end(), m) == chunk.messages.end()) want.push_back(m);
+    }
+    auto bytes = file_bytes(file);
+    bytes[chunk.index.chunk_start_offset + chunk.index.chunk_length / 2] ^= std::byte{0x10};
+    const auto damaged = tmp.path / "damaged.mcap";
+    put_file(damaged, bytes);
+
+    // info's verification finds it and names the topics whose counts disagree.
+    const auto info = summarize_recording(damaged, true);
+    ASSERT_FALSE(info.problems.empty());
+    EXPECT_NE(info.problems[0].find("@ byte " + std::to_string(chunk.index.chunk_start_offset)), std::string::npos)
+        << info.problems[0];
+    EXPECT_TRUE(summarize_recording(damaged, false).problems.empty()) << "--fast reads the summary only";
+
+    const auto out = tmp.path / "fixed.mcap";
+    const auto rep = recover_recording(damaged, out);
+    EXPECT_TRUE(rep.data_lost());
+    EXPECT_EQ(rep.main.bad_chunks, 1u);
+    EXPECT_EQ(rep.main.lost_messages(), chunk.messages.size());
+    EXPECT_EQ(read_all(out), want) << "everything but the damaged chunk, once, in order";
+    ASSERT_EQ(rep.episode_losses.size(), 1u);
+    EXPECT_EQ(rep.episode_losses[0].index, 0u);
+    EXPECT_EQ(rep.episode_losses[0].lost_per_topic, chunk.per_topic);
+
+    mcap::Reader r(out);
+    EXPECT_TRUE(r.verify().ok()) << r.verify().to_string();
+    const auto eps = read_episodes(r);
+    ASSERT_EQ(eps.size(), 2u);
+    const uint64_t n = chunk.messages.size();
+    std::string per;
+    for (const auto& [topic, k] : chunk.per_topic) per += (per.empty() ? "" : ", ") + topic + " " + std::to_string(k);
+    EXPECT_EQ(eps[0].health, "bad: recovery lost " + std::to_string(n) + " messages (" + per + ") in log time [" +
+                                 std::to_string(chunk.first) + ", " + std::to_string(chunk.last) + "] ns");
+    EXPECT_EQ(eps[0].meta.at("health_codes"), "recovery_lost:" + std::to_string(n));
+    EXPECT_EQ(eps[0].meta.at("health_recorded"), "ok");
+    EXPECT_EQ(eps[0].messages, 600u - n);
+    EXPECT_EQ(eps[0].meta.at("messages_recorded"), "600");
+    EXPECT_EQ(eps[1].health, "ok") << "episode 1 lost nothing";
+    EXPECT_EQ(eps[1].messages, 400u);
+  }
+}
+
+TEST(RecordingRecover, ARepeatedChunkIsRemovedAndTheEpisodesStayAsRecorded) {
+  TempDir tmp;
+  const auto file = tmp.path / "rec.mcap";
+  write_two_episodes(file, mcap::Compression::zstd);
+  const auto original = read_all(file);
+  const auto chunk = chunk_in_episode_0(file);
+  // The chunk and its message indexes written a second time right after themselves.
+  auto bytes = file_bytes(file);
+  const auto from = static_cast<std::ptrdiff_t>(chunk.index.chunk_start_offset);
+  const auto to = from + static_cast<std::ptrdiff_t>(chunk.index.chunk_length + chunk.index.message_index_length);
+  const std::vector<std::byte> copy(bytes.begin() + from, bytes.begin() + to);
+  bytes.insert(bytes.begin() + to, copy.begin(), copy.end());
+  const auto damaged = tmp.path / "repeated.mcap";
+  put_file(damaged, bytes);
+
+  const auto info = summarize_recording(damaged, true);
+  bool named = false;
+  for (const auto& p : info.problems) named = named || p.find("duplicate chunk @ byte " + std::to_string(to)) == 0;
+  EXPECT_TRUE(named) << (info.problems.empty() ? "no problems" : info.problems[0]);
+
+  const auto out = tmp.path / "fixed.mcap";
+  const auto rep = recover_recording(damaged, out);
+  ASSERT_EQ(rep.main.duplicate_chunks.size(), 1u);
+  EXPECT_EQ(rep.main.duplicate_chunks[0].offset, static_cast<uint64_t>(to));
+  EXPECT_EQ(rep.main.duplicate_messages, chunk.messages.size());
+  EXPECT_FALSE(rep.data_lost()) << rep.main.damage_text();
+  EXPECT_TRUE(rep.episode_losses.empty());
+  EXPECT_EQ(read_all(out), original) << "each message exactly once";
+  mcap::Reader r(out);
+  const auto eps = read_episodes(r);
+  ASSERT_EQ(eps.size(), 2u);
+  EXPECT_EQ(eps[0].health, "ok");
+  EXPECT_EQ(eps[0].messages, 600u);
+  EXPECT_TRUE(summarize_recording(out, true).problems.empty());
 }
 
 TEST(RecordingInfo, SummaryTableAndJsonNameEveryTopicAndEpisode) {

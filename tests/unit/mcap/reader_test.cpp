@@ -138,6 +138,35 @@ TEST(Reader, DamagedSummaryFallsBackToLinearScan) {
   EXPECT_THROW(read_all(r, lt), Error);
 }
 
+TEST(Reader, AChunkListedTwiceInTheSummaryIsNotReadTwice) {
+  // A summary without a CRC (Footer.summary_crc 0 means "not computed") whose first
+  // ChunkIndex record appears twice: reading through it would deliver that chunk twice.
+  TempDir dir;
+  const auto path = dir / "twice.mcap";
+  WriterOptions o;
+  o.chunk_size = 4096;
+  const auto rec = test::write_recording(path, o, 300, 8);
+  auto b = test::read_bytes(path);
+  const std::size_t footer_at = b.size() - 8 - 29;
+  const std::size_t summary_start = test::le(b, footer_at + 9, 8);
+  const auto records = test::walk(b, summary_start, footer_at);
+  const auto ci = std::find_if(records.begin(), records.end(), [](const auto& r) { return r.opcode == 0x08; });
+  ASSERT_NE(ci, records.end());
+  const std::vector<std::byte> copy(b.begin() + static_cast<std::ptrdiff_t>(ci->offset),
+                                    b.begin() + static_cast<std::ptrdiff_t>(ci->offset + 9 + ci->content_size));
+  b.insert(b.begin() + static_cast<std::ptrdiff_t>(ci->offset), copy.begin(), copy.end());
+  const std::size_t new_footer = footer_at + copy.size();
+  const std::uint64_t offsets_start = test::le(b, new_footer + 9 + 8, 8) + copy.size();
+  for (int i = 0; i < 8; ++i) b[new_footer + 9 + 8 + i] = std::byte(offsets_start >> (8 * i));
+  for (int i = 0; i < 4; ++i) b[new_footer + 9 + 16 + i] = std::byte{0};
+  test::write_bytes(path, b);
+
+  Reader r(path);
+  EXPECT_FALSE(r.has_summary());
+  EXPECT_NE(r.summary_problem().find("overlap"), std::string::npos) << r.summary_problem();
+  expect_same(read_all(r), rec.messages);  // the data section, once
+}
+
 TEST(Reader, DamagedHeaderBreaksTheDataSectionCrc) {
   TempDir dir;
   const auto path = dir / "h.mcap";

@@ -161,6 +161,8 @@ TEST(Recover, TruncatedAtManyOffsets) {
       EXPECT_EQ(rep.channels, channels.size());
       EXPECT_EQ(rep.data_end_found, L >= summary_start) << "DataEnd is the 13 bytes before the summary";
       EXPECT_EQ(rep.truncated_bytes, rep.data_end_found ? 0 : L - rep.valid_end);
+      // The cut tail of an unfinished file is what a crash leaves: reported, not a loss.
+      EXPECT_FALSE(rep.data_lost()) << rep.damage_text();
       expect_recovered(out, g.messages, want);
       std::filesystem::remove(in);
       std::filesystem::remove(out);
@@ -256,6 +258,115 @@ TEST(Recover, DamagedChunkInTheMiddleIsSkipped) {
     }
     expect_recovered(dir / "d_fixed.mcap", want, want.size());
   }
+}
+
+// Messages of group k per channel, with their log times, from what the test wrote.
+std::map<std::uint16_t, std::vector<Timestamp>> group_times(const Groups& g, std::size_t k) {
+  std::size_t first = 0;
+  for (std::size_t i = 0; i < k; ++i) first += g.count[i];
+  std::map<std::uint16_t, std::vector<Timestamp>> t;
+  for (std::size_t i = first; i < first + g.count[k]; ++i) t[g.messages[i].channel].push_back(g.messages[i].log_time);
+  return t;
+}
+
+TEST(Recover, ChunkWithABadCrcIsDroppedAndWhatItHeldIsReported) {
+  TempDir dir;
+  const auto full = dir / "full.mcap";
+  const Groups g = write_groups(full, Compression::none, 33);
+  auto bytes = test::read_bytes(full);
+  const std::size_t k = 4;
+  const std::uint64_t chunk_at = g.after[k - 1];
+  bytes[g.chunk_end[k] - 2] ^= std::byte{0x40};  // a payload byte of the last message: only the CRC notices
+  const auto in = dir / "crc.mcap";
+  test::write_bytes(in, bytes);
+  const auto rep = recover(in, dir / "crc_fixed.mcap");
+  ASSERT_EQ(rep.dropped_chunks.size(), 1u);
+  const DroppedChunk& d = rep.dropped_chunks[0];
+  EXPECT_EQ(d.offset, chunk_at);
+  EXPECT_NE(d.reason.find("CRC mismatch"), std::string::npos) << d.reason;
+  // What the chunk held, from its MessageIndex records, against what the test wrote.
+  const auto want = group_times(g, k);
+  std::map<std::uint16_t, std::vector<Timestamp>> got = d.index_log_times;
+  for (auto& [id, t] : got) std::sort(t.begin(), t.end());
+  EXPECT_EQ(got, want);
+  Timestamp lo = ~Timestamp{0}, hi = 0;
+  for (const auto& [id, t] : want) {
+    lo = std::min(lo, *std::min_element(t.begin(), t.end()));
+    hi = std::max(hi, *std::max_element(t.begin(), t.end()));
+  }
+  EXPECT_EQ(d.start_time, lo);
+  EXPECT_EQ(d.end_time, hi);
+  // The input's summary is intact: the loss per channel is exact.
+  ASSERT_TRUE(rep.summary_channel_messages) << rep.summary_problem;
+  std::map<std::uint16_t, std::uint64_t> want_missing;
+  for (const auto& [id, t] : want) want_missing[id] = t.size();
+  EXPECT_EQ(rep.missing_per_channel(), want_missing);
+  EXPECT_EQ(rep.lost_messages(), g.count[k]);
+  EXPECT_EQ(rep.data_section_crc_ok, false);
+  EXPECT_TRUE(rep.data_lost());
+  EXPECT_NE(rep.damage_text().find("dropped the chunk @ byte " + std::to_string(chunk_at)), std::string::npos)
+      << rep.damage_text();
+  // verify() on the input names the chunk too.
+  const auto v = Reader(in).verify();
+  EXPECT_NE(v.to_string().find("chunk CRC @ byte " + std::to_string(chunk_at)), std::string::npos) << v.to_string();
+}
+
+TEST(Recover, RepeatedChunkIsKeptOnceAndTheRestStillChecksOut) {
+  for (Compression c : {Compression::zstd, Compression::none}) {
+    SCOPED_TRACE(std::string(compression_name(c)));
+    TempDir dir;
+    const auto full = dir / "full.mcap";
+    const Groups g = write_groups(full, c, 41);
+    const auto bytes = test::read_bytes(full);
+    // Chunk 2 and its message indexes written twice in a row.
+    const std::size_t k = 2;
+    std::vector<std::byte> b(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(g.after[k]));
+    b.insert(b.end(), bytes.begin() + static_cast<std::ptrdiff_t>(g.after[k - 1]),
+             bytes.begin() + static_cast<std::ptrdiff_t>(g.after[k]));
+    b.insert(b.end(), bytes.begin() + static_cast<std::ptrdiff_t>(g.after[k]), bytes.end());
+    const auto in = dir / "dup.mcap";
+    test::write_bytes(in, b);
+    const auto v = Reader(in).verify();
+    EXPECT_EQ(v.duplicate_chunks, 1u);
+    EXPECT_NE(v.to_string().find("duplicate chunk @ byte " + std::to_string(g.after[k])), std::string::npos)
+        << v.to_string();
+
+    const auto rep = recover(in, dir / "dup_fixed.mcap");
+    ASSERT_EQ(rep.duplicate_chunks.size(), 1u);
+    EXPECT_EQ(rep.duplicate_chunks[0].offset, g.after[k]);
+    EXPECT_EQ(rep.duplicate_chunks[0].original, g.after[k - 1]);
+    EXPECT_EQ(rep.duplicate_messages, g.count[k]);
+    EXPECT_EQ(rep.messages, g.messages.size());
+    EXPECT_TRUE(rep.dropped_chunks.empty());
+    // Without the repeat the bytes are the original ones: the DataEnd CRC still matches.
+    EXPECT_EQ(rep.data_section_crc_ok, true);
+    EXPECT_FALSE(rep.data_lost()) << rep.damage_text();
+    EXPECT_NE(rep.damage_text().find("removed the duplicate chunk"), std::string::npos) << rep.damage_text();
+    expect_recovered(dir / "dup_fixed.mcap", g.messages, g.messages.size());
+  }
+}
+
+TEST(Recover, DamageInAFinishedFileIsALossNotACrashTail) {
+  TempDir dir;
+  const auto full = dir / "full.mcap";
+  const Groups g = write_groups(full, Compression::zstd, 12);
+  auto bytes = test::read_bytes(full);
+  // Chunk 6's length field made huge: the scan cannot go past it.
+  const std::size_t k = 6;
+  const std::uint64_t at = k - 1 == g.attachment_after_group ? g.attachment_end : g.after[k - 1];
+  ASSERT_EQ(bytes[at], std::byte{0x06}) << "a Chunk record starts here";
+  bytes[at + 8] = std::byte{0x7f};
+  const auto in = dir / "len.mcap";
+  test::write_bytes(in, bytes);
+  const auto rep = recover(in, dir / "len_fixed.mcap");
+  EXPECT_TRUE(rep.closed);
+  EXPECT_FALSE(rep.data_end_found);
+  EXPECT_TRUE(rep.damaged_stop);
+  EXPECT_TRUE(rep.data_lost());
+  std::size_t after = 0;
+  for (std::size_t i = k; i < g.count.size(); ++i) after += g.count[i];
+  EXPECT_EQ(rep.lost_messages(), after);
+  EXPECT_EQ(rep.messages, g.messages.size() - after);
 }
 
 TEST(Recover, RefusesNonMcapInputAndInPlaceOutput) {

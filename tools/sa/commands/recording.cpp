@@ -1,4 +1,8 @@
-// sa recording info FILE [--json] | recover FILE [--out OUT] | play FILE [--rate R] [--topics ...]
+// sa recording info FILE [--json] [--fast] | recover FILE [--out OUT] | play FILE [--rate R] [--topics ...]
+//
+// Exit codes of info and recover: 0 the data is sound (recover: nothing lost beyond the
+// cut tail a crash leaves); 1 info: no usable summary (run recover); 2 usage error;
+// 3 info: the data is damaged or disagrees with the summary, recover: data was lost.
 #include <unistd.h>
 
 #include <atomic>
@@ -6,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "sa/common/error.hpp"
 #include "sa/dds/participant.hpp"
 #include "sa/logger/player.hpp"
 #include "sa/logger/recording_info.hpp"
@@ -22,9 +27,13 @@ namespace fs = std::filesystem;
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
 
+// Distinct exit code for damaged data / data lost.
+constexpr int kExitDataLoss = 3;
+
 struct InfoArgs {
   std::string file;
   bool json = false;
+  bool fast = false;
 };
 
 struct RecoverArgs {
@@ -47,18 +56,35 @@ struct PlayArgs {
 };
 
 int run_info(const InfoArgs& a) {
-  const auto s = sa::logger::summarize_recording(a.file);
+  const auto s = sa::logger::summarize_recording(a.file, !a.fast);
   if (a.json) {
     std::printf("%s", sa::logger::format_json(s).c_str());
   } else {
     std::printf("%s", sa::logger::format_table(s).c_str());
   }
-  return s.has_summary ? 0 : 1;
+  if (!s.has_summary) return 1;
+  if (!s.problems.empty()) {
+    std::fprintf(stderr, "%s: damaged: %zu problems (run `sa recording recover %s`)\n", a.file.c_str(),
+                 s.problems.size(), a.file.c_str());
+    return kExitDataLoss;
+  }
+  return 0;
+}
+
+std::string episode_losses_json(const sa::logger::RecordingRecoverReport& rep) {
+  std::string j = "[";
+  for (const auto& e : rep.episode_losses) {
+    j += (j.size() > 1 ? ", " : "") + ("{\"index\": " + std::to_string(e.index)) +
+         ", \"recorded\": " + std::to_string(e.recorded) + ", \"recovered\": " + std::to_string(e.recovered) +
+         ", \"health\": " + sa::logger::json_quote(e.health_after) + "}";
+  }
+  return j + "]";
 }
 
 int run_recover(const RecoverArgs& a) {
   const fs::path in = a.file;
   const fs::path out = a.out.empty() ? in : fs::path(a.out);
+  if (fs::is_directory(out)) throw sa::ConfigError("--out " + out.string() + " is a directory: give a file name");
   const bool in_place = fs::weakly_canonical(out) == fs::weakly_canonical(in);
   const fs::path staging = sa::logger::staging_path(in);
   const bool had_staging = fs::exists(staging) && !a.no_staging;
@@ -82,14 +108,19 @@ int run_recover(const RecoverArgs& a) {
   if (a.json) {
     std::printf("{\"file\": %s, \"out\": %s, \"messages\": %llu, \"chunks\": %llu, \"bad_chunks\": %llu, "
                 "\"truncated_bytes\": %llu, \"staged_messages\": %llu, \"dropped_partial\": %llu, \"episodes\": %llu, "
-                "\"stop_reason\": %s}\n",
+                "\"stop_reason\": %s, \"data_lost\": %s, \"lost_messages\": %llu, \"dropped_chunks\": %llu, "
+                "\"duplicate_chunks\": %zu, \"duplicate_messages\": %llu, \"episodes_damaged\": %s, \"damage\": %s}\n",
                 sa::logger::json_quote(in.string()).c_str(), sa::logger::json_quote(out.string()).c_str(),
                 static_cast<unsigned long long>(rep.messages), static_cast<unsigned long long>(rep.main.chunks),
                 static_cast<unsigned long long>(rep.main.bad_chunks),
                 static_cast<unsigned long long>(rep.main.truncated_bytes),
                 static_cast<unsigned long long>(rep.staged_messages),
                 static_cast<unsigned long long>(rep.dropped_partial), static_cast<unsigned long long>(rep.episodes),
-                sa::logger::json_quote(rep.main.stop_reason).c_str());
+                sa::logger::json_quote(rep.main.stop_reason).c_str(), rep.data_lost() ? "true" : "false",
+                static_cast<unsigned long long>(rep.main.lost_messages()),
+                static_cast<unsigned long long>(rep.main.bad_chunks), rep.main.duplicate_chunks.size(),
+                static_cast<unsigned long long>(rep.main.duplicate_messages), episode_losses_json(rep).c_str(),
+                sa::logger::json_quote(rep.main.damage_text()).c_str());
   } else {
     std::printf("recovered %llu messages into %s (%llu complete chunks kept, %llu damaged dropped, %llu bytes cut; %s)\n",
                 static_cast<unsigned long long>(rep.messages), out.c_str(),
@@ -100,6 +131,20 @@ int run_recover(const RecoverArgs& a) {
                   staging.c_str(), static_cast<unsigned long long>(rep.staged_messages));
     }
     std::printf("%llu episodes in the recovered file\n", static_cast<unsigned long long>(rep.episodes));
+    const std::string damage = rep.main.damage_text();
+    if (!damage.empty()) std::printf("%s", damage.c_str());
+    for (const auto& e : rep.episode_losses) {
+      std::printf("episode %u: %llu of %llu messages recovered; health now: %s\n", e.index,
+                  static_cast<unsigned long long>(e.recovered), static_cast<unsigned long long>(e.recorded),
+                  e.health_after.c_str());
+    }
+  }
+  if (rep.data_lost()) {
+    std::fprintf(stderr,
+                 "%s: data lost: %llu messages known lost, %llu damaged chunks dropped, %zu episodes marked bad\n",
+                 in.c_str(), static_cast<unsigned long long>(rep.main.lost_messages()),
+                 static_cast<unsigned long long>(rep.main.bad_chunks), rep.episode_losses.size());
+    return kExitDataLoss;
   }
   return 0;
 }
@@ -156,13 +201,17 @@ void setup(CLI::App& app) {
   rec->require_subcommand(1);
 
   auto i = std::make_shared<InfoArgs>();
-  auto* info = rec->add_subcommand("info", "Topics, counts, duration and episodes of a recording");
+  auto* info = rec->add_subcommand(
+      "info", "Topics, counts, duration and episodes of a recording, verified against the data (exit 3: damaged)");
   info->add_option("file", i->file, "Recording (.mcap)")->required()->check(CLI::ExistingFile);
   info->add_flag("--json", i->json, "Machine-readable output");
+  info->add_flag("--fast", i->fast, "Read only the summary (do not verify CRCs and the summary against the data)");
   info->callback([i] { sa::tools::set_exit_code(run_info(*i)); });
 
   auto r = std::make_shared<RecoverArgs>();
-  auto* recover = rec->add_subcommand("recover", "Rewrite a truncated recording (killed logger) into a valid one");
+  auto* recover = rec->add_subcommand(
+      "recover",
+      "Rewrite a truncated or damaged recording into a valid one; episodes that lost data become bad (exit 3)");
   recover->add_option("file", r->file, "Damaged recording")->required()->check(CLI::ExistingFile);
   recover->add_option("--out", r->out, "Write here instead of replacing FILE");
   recover->add_flag("--no-backup", r->no_backup, "Do not keep FILE.bak when replacing FILE");

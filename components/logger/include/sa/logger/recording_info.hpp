@@ -22,6 +22,7 @@ struct TopicSummary {
   double rate_hz = 0.0;   // messages / recording duration
   std::optional<uint64_t> lost;      // from the logger's "recording" record, when present
   std::optional<uint64_t> received;
+  std::optional<uint64_t> readable;  // verified: messages in chunks that pass their CRC
 };
 
 struct EpisodeSummary {
@@ -50,11 +51,14 @@ struct RecordingSummary {
   std::vector<EpisodeSummary> episodes;  // by index
   std::optional<mcap::KeyValueMap> recording;  // the logger's "recording" record
   bool staging_present = false;  // an episode staging file next to it (crashed logger)
+  bool verified = false;         // the whole file was checked (mcap::Reader::verify)
+  std::vector<std::string> problems;  // verification failures: where the data and the summary disagree
 };
 
-// Reads the summary (or, without one, scans what is readable and says so). Throws
-// mcap::Error if the file is not an MCAP file.
-RecordingSummary summarize_recording(const std::filesystem::path& path);
+// Reads the summary (or, without one, scans what is readable and says so); with
+// `verify` also reads the whole file and checks every CRC and the summary against the
+// data (problems, TopicSummary::readable). Throws mcap::Error if the file is not MCAP.
+RecordingSummary summarize_recording(const std::filesystem::path& path, bool verify = false);
 
 // The "episode" Metadata records of an open file, sorted by index.
 std::vector<EpisodeSummary> read_episodes(const mcap::Reader& reader);

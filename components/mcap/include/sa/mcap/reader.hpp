@@ -57,6 +57,10 @@ struct VerifyReport {
   std::vector<Failure> failures;
   std::uint64_t chunks_checked = 0;
   std::uint64_t messages_checked = 0;
+  // Messages per channel that a reader can trust: in chunks that decompress and pass
+  // their CRC (each byte-identical repeat of a chunk counted once), or outside chunks.
+  std::map<std::uint16_t, std::uint64_t> channel_messages;
+  std::uint64_t duplicate_chunks = 0;  // chunks byte-identical to an earlier one
   bool summary_crc_checked = false;       // footer had a non-zero summary CRC
   bool data_section_crc_checked = false;  // DataEnd had a non-zero CRC
   bool ok() const noexcept { return failures.empty(); }
@@ -107,8 +111,9 @@ class Reader {
   std::uint64_t read_messages(const ReadOptions& options, const std::function<bool(const MessageView&)>& on_message);
 
   // Checks the summary CRC, data section CRC, every chunk's CRC and decompression,
-  // every attachment CRC, and that each message index entry points at a Message of
-  // its channel with its log_time. Reads the whole file.
+  // every attachment CRC, that each message index entry points at a Message of its
+  // channel with its log_time, that no chunk repeats an earlier one byte for byte, and
+  // the summary's ChunkIndex and Statistics against the data. Reads the whole file.
   VerifyReport verify() const;
 
  private:
