@@ -12,6 +12,22 @@ endif()
 
 option(SA_WERROR "Treat warnings as errors (on in CI)" OFF)
 option(SA_BUILD_TESTS "Build the test suite" ON)
+# A second build folder with sanitizers (./sa test runs the unit and DDS tests there in CI):
+# "address,undefined" or "thread". Any finding aborts the program, so a test fails on it.
+set(SA_SANITIZE "" CACHE STRING "Sanitizers for every target: address,undefined | thread | empty")
+# libFuzzer targets (tests/fuzz, `./sa fuzz`): clang only, together with SA_SANITIZE.
+option(SA_FUZZ "Build the libFuzzer targets in tests/fuzz (clang)" OFF)
+if(SA_SANITIZE)
+  if(SA_SANITIZE MATCHES "thread" AND SA_SANITIZE MATCHES "address")
+    message(FATAL_ERROR "SA_SANITIZE=${SA_SANITIZE}: ThreadSanitizer cannot be combined with AddressSanitizer")
+  endif()
+  add_compile_options(-fsanitize=${SA_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${SA_SANITIZE})
+endif()
+if(SA_FUZZ AND (NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang" OR NOT SA_SANITIZE MATCHES "address"))
+  message(FATAL_ERROR "SA_FUZZ needs clang's libFuzzer and SA_SANITIZE=address,undefined: "
+                      "-DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14 -DSA_SANITIZE=address,undefined")
+endif()
 
 # Project-wide warning set, applied per target so that generated C code is not affected.
 add_library(sa_warnings INTERFACE)

@@ -24,6 +24,9 @@ function(sa_add_test)
   if(A_RUN_SERIAL)
     set_tests_properties(${A_NAME} PROPERTIES RUN_SERIAL TRUE)
   endif()
+  if("unit" IN_LIST A_LABELS OR "dds" IN_LIST A_LABELS)
+    set_property(GLOBAL APPEND PROPERTY SA_UNIT_DDS_TESTS ${A_NAME})
+  endif()
 endfunction()
 
 # Adds every immediate subdirectory that has a CMakeLists.txt, in sorted order.

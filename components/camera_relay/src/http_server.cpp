@@ -42,22 +42,26 @@ void answer_and_close(int fd, int status) noexcept {
   ::close(fd);
 }
 
-// The request line of a complete head; false if malformed.
-bool parse_request_line(const std::string& head, HttpRequest& req) {
-  const size_t eol = head.find("\r\n");
-  const std::string line = head.substr(0, eol);
-  const size_t s1 = line.find(' ');
-  const size_t s2 = s1 == std::string::npos ? std::string::npos : line.find(' ', s1 + 1);
-  if (s1 == 0 || s2 == std::string::npos) return false;
-  req.method = line.substr(0, s1);
-  const std::string target = line.substr(s1 + 1, s2 - s1 - 1);
-  const size_t q = target.find('?');
-  req.path = target.substr(0, q);
-  if (q != std::string::npos) req.query = target.substr(q + 1);
-  return true;
-}
-
 }  // namespace
+
+ParsedRequest parse_request_head(std::string_view head) {
+  ParsedRequest out;
+  const size_t eol = head.find("\r\n");
+  const std::string_view line = head.substr(0, eol);
+  const size_t s1 = line.find(' ');
+  const size_t s2 = s1 == std::string_view::npos ? std::string_view::npos : line.find(' ', s1 + 1);
+  if (eol == std::string_view::npos || s1 == 0 || s2 == std::string_view::npos) {
+    out.error_status = 400;
+    return out;
+  }
+  out.request.method = line.substr(0, s1);
+  const std::string_view target = line.substr(s1 + 1, s2 - s1 - 1);
+  const size_t q = target.find('?');
+  out.request.path = target.substr(0, q);
+  if (q != std::string_view::npos) out.request.query = target.substr(q + 1);
+  if (out.request.method != "GET" && out.request.method != "HEAD") out.error_status = 405;
+  return out;
+}
 
 bool HttpConnection::send(const void* data, size_t size) noexcept {
   const auto* p = static_cast<const char*>(data);
@@ -214,13 +218,11 @@ bool HttpServer::read_head(Pending& p) noexcept {
         }
         continue;
       }
-      HttpRequest req;
-      if (!parse_request_line(p.head, req)) {
-        answer_and_close(p.fd, 400);
-      } else if (req.method != "GET" && req.method != "HEAD") {
-        answer_and_close(p.fd, 405);
+      ParsedRequest parsed = parse_request_head(p.head);
+      if (parsed.error_status != 0) {
+        answer_and_close(p.fd, parsed.error_status);
       } else {
-        dispatch(p.fd, std::move(req));
+        dispatch(p.fd, std::move(parsed.request));
       }
       return true;
     }

@@ -28,6 +28,15 @@ struct HttpRequest {
   std::string query;   // after '?', undecoded
 };
 
+// What the server makes of the bytes of a request head it received (up to the blank line,
+// at most 8 KiB, possibly cut short): the request, or the status to answer instead
+// (400 malformed request line, 405 a method other than GET and HEAD).
+struct ParsedRequest {
+  HttpRequest request;
+  int error_status = 0;  // 0: serve `request`
+};
+ParsedRequest parse_request_head(std::string_view head);
+
 class HttpConnection {
  public:
   HttpConnection(int fd, const std::atomic<bool>& stopping) : fd_(fd), stopping_(stopping) {}
