@@ -24,12 +24,13 @@ fi
 
 rm -f "$work/artifacts/"*
 status=0
+start=$SECONDS
 "$bin" "${limits[@]}" -max_total_time="$seconds" -print_final_stats=1 -artifact_prefix="$work/artifacts/" \
   "$work/corpus" "$@" >"$work/fuzz.log" 2>&1 || status=$?
 runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$work/fuzz.log" | tail -n 1)
 found=$(find "$work/artifacts" -type f | wc -l)
 corpus=$(find "$work/corpus" -type f | wc -l)
-echo "fuzz $name: ${runs:-?} executions in ${seconds} s, $found crashes, ${#kept[@]} regressions replayed, corpus $corpus inputs"
+echo "fuzz $name: ${runs:-?} executions in $((SECONDS - start)) s, $found crashes, ${#kept[@]} regressions replayed, corpus $corpus inputs"
 if [ "$status" -ne 0 ] || [ "$found" -ne 0 ]; then
   mkdir -p "$regressions"
   cp "$work/artifacts/"* "$regressions/" 2>/dev/null || true
