@@ -10,7 +10,13 @@
 #include "sa/robot_model/robot_model.hpp"
 #include "sa/robot_model/tool.hpp"
 
-#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+// gcc says __SANITIZE_ADDRESS__; clang 14 only answers __has_feature.
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define SA_SANITIZED 1
+#endif
+#endif
+#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__) && !defined(SA_SANITIZED)
 #define SA_COUNT_MALLOC 1
 namespace {
 std::atomic<bool> g_counting{false};

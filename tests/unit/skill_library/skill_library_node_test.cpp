@@ -148,6 +148,8 @@ const EventRecord* find_event(const std::vector<EventRecord>& ev, const std::str
   }
   return nullptr;
 }
+// The pointer points into `ev`: a temporary would leave it dangling (ASan found one).
+const EventRecord* find_event(std::vector<EventRecord>&&, const std::string&, uint64_t) = delete;
 
 TEST(SkillLibraryNode, SwapToSpiralAndBackTakesEffectWithinTwoTicksWithoutRestart) {
   register_all();
@@ -200,7 +202,8 @@ TEST(SkillLibraryNode, SwapToSpiralAndBackTakesEffectWithinTwoTicksWithoutRestar
   host.run_ticks(40);
   f = probe.latest();
   EXPECT_NEAR(f[3], wiggle_rx(0.040), 1e-12);
-  EXPECT_NE(find_event(probe.take_events(), "skill_switch", 12), nullptr);
+  const auto events = probe.take_events();
+  EXPECT_NE(find_event(events, "skill_switch", 12), nullptr);
   // Nothing restarted: one activation, every tick stepped.
   EXPECT_EQ(host.find("skills")->ticks(), 100u + 2 + 250 + 2 + 40);
   EXPECT_EQ(host.find("skills")->state(), sa_msg_STATE_ACTIVE);
@@ -222,7 +225,8 @@ TEST(SkillLibraryNode, ParameterChangeOfTheRunningSkillKeepsItsClock) {
   ASSERT_TRUE(st);
   EXPECT_EQ(st->params.at("angle_rx"), 1.2);
   EXPECT_NE(st->hash, h0);
-  const EventRecord* sw = find_event(probe.take_events(), "skill_switch", 5);
+  const auto events = probe.take_events();
+  const EventRecord* sw = find_event(events, "skill_switch", 5);
   ASSERT_NE(sw, nullptr);
   EXPECT_NE(sw->detail.find("switched=0"), std::string::npos) << sw->detail;
   EXPECT_NE(sw->detail.find("set=angle_rx:1.2"), std::string::npos) << sw->detail;
@@ -277,7 +281,8 @@ TEST(SkillLibraryNode, PluginIsListedAndSelectedAtRunTime) {
   host.run_ticks(200);  // t = 0.3 s: second half-period of the 2 Hz square wave
   f = probe.latest();
   EXPECT_EQ(f[3], -0.8);
-  const EventRecord* sw = find_event(probe.take_events(), "skill_switch", 31);
+  const auto events = probe.take_events();
+  const EventRecord* sw = find_event(events, "skill_switch", 31);
   ASSERT_NE(sw, nullptr);
   EXPECT_NE(sw->detail.find("version=0.1.0"), std::string::npos) << sw->detail;
 }
