@@ -16,6 +16,7 @@ sa_add_test(NAME inspector_cli_test SOURCES inspector_cli_test.cpp DEPS sa::test
 target_compile_definitions(inspector_cli_test PRIVATE SA_TEST_PUBLISHER="$<TARGET_FILE:inspector_test_publisher>")
 add_dependencies(inspector_cli_test inspector_test_publisher sa)
 
+# Label rates: it asserts a 1 kHz topic's rate, which the sanitizer pass leaves out.
 sa_add_test(NAME inspector_sim_test SOURCES inspector_sim_test.cpp DEPS sa::test_support yaml-cpp
-  LABELS dds integration TIMEOUT 120)
+  LABELS dds integration rates TIMEOUT 120)
 add_dependencies(inspector_sim_test sa)
