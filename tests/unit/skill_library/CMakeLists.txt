@@ -21,7 +21,9 @@ set(SA_SKILL_TEST_DEFS
   SA_TEST_CRASHING_PLUGIN_DIR="${CMAKE_CURRENT_BINARY_DIR}/crashing_plugins")
 
 sa_add_test(NAME builtin_skills_test SOURCES builtin_skills_test.cpp DEPS sa::skill_library LABELS unit)
-sa_add_test(NAME skill_library_test SOURCES skill_library_test.cpp DEPS sa::skill_library LABELS unit)
+# Label no_sanitizer (skill_library_test, skill_cli_test): they check how a plugin that crashes
+# (SIGSEGV) is reported; ASan and UBSan catch the fault first and exit the child with status 1.
+sa_add_test(NAME skill_library_test SOURCES skill_library_test.cpp DEPS sa::skill_library LABELS unit no_sanitizer)
 target_compile_definitions(skill_library_test PRIVATE ${SA_SKILL_TEST_DEFS})
 add_dependencies(skill_library_test sa_skill_test_square sa_skill_bad_abi sa_skill_no_entry sa_skill_crash_register
   sa_skill_crash_constructor)
@@ -32,7 +34,7 @@ target_compile_definitions(skill_library_node_test PRIVATE ${SA_SKILL_TEST_DEFS}
 add_dependencies(skill_library_node_test sa_skill_test_square)
 
 # `sa skill list/select/show` as a user runs them (needs the sa tool).
-sa_add_test(NAME skill_cli_test SOURCES skill_cli_test.cpp DEPS sa::skill_library_node sa::test_support LABELS dds
+sa_add_test(NAME skill_cli_test SOURCES skill_cli_test.cpp DEPS sa::skill_library_node sa::test_support LABELS dds no_sanitizer
   TIMEOUT 120)
 target_compile_definitions(skill_cli_test PRIVATE ${SA_SKILL_TEST_DEFS})
 add_dependencies(skill_cli_test sa sa_skill_test_square sa_skill_crash_register sa_skill_crash_constructor)
