@@ -13,6 +13,8 @@
 #include <span>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "sa/cdr/decode.hpp"
 #include "sa/common/error.hpp"
 #include "sa/common/time.hpp"
@@ -213,8 +215,9 @@ std::string opaque_sample(const std::string& type_name, const RawSample& s, cons
   const std::span<const std::byte> bytes(s.data);
   switch (o.format) {
     case cdr::Format::json:
-      return "{\"type\":" + cdr::json_quote(type_name) + ",\"size\":" + std::to_string(s.size) + ",\"hex\":\"" +
-             cdr::hex_string(bytes, o.max_hex_bytes) + "\"}\n";
+      return nlohmann::ordered_json{{"type", type_name}, {"size", s.size}, {"hex", cdr::hex_string(bytes, o.max_hex_bytes)}}
+                 .dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace) +
+             "\n";
     case cdr::Format::csv:
       return cdr::csv_cell(type_name) + "," + std::to_string(s.size) + "," + cdr::hex_string(bytes, o.max_hex_bytes) +
              "\n";

@@ -6,6 +6,8 @@
 #include <map>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "sa/logger/recording_writer.hpp"
 
 namespace sa::logger {
@@ -31,28 +33,6 @@ std::string human_bytes(uint64_t b) {
 }
 
 }  // namespace
-
-std::string json_quote(std::string_view s) {
-  std::string o = "\"";
-  for (char c : s) {
-    switch (c) {
-      case '"': o += "\\\""; break;
-      case '\\': o += "\\\\"; break;
-      case '\n': o += "\\n"; break;
-      case '\t': o += "\\t"; break;
-      case '\r': o += "\\r"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char b[8];
-          std::snprintf(b, sizeof b, "\\u%04x", c);
-          o += b;
-        } else {
-          o += c;
-        }
-    }
-  }
-  return o + "\"";
-}
 
 std::vector<EpisodeSummary> read_episodes(const mcap::Reader& reader) {
   std::vector<EpisodeSummary> out;
@@ -229,58 +209,45 @@ std::string format_table(const RecordingSummary& s) {
 }
 
 std::string format_json(const RecordingSummary& s) {
-  std::ostringstream o;
+  using nlohmann::ordered_json;
   auto map_json = [](const mcap::KeyValueMap& m) {
-    std::string j = "{";
-    bool first = true;
-    for (const auto& [k, v] : m) {
-      j += (first ? "" : ", ") + json_quote(k) + ": " + json_quote(v);
-      first = false;
-    }
-    return j + "}";
+    ordered_json j = ordered_json::object();
+    for (const auto& [k, v] : m) j[k] = v;
+    return j;
   };
-  o << "{\n  \"file\": " << json_quote(s.path.string()) << ",\n  \"file_size\": " << s.file_size
-    << ",\n  \"has_summary\": " << (s.has_summary ? "true" : "false")
-    << ",\n  \"summary_problem\": " << json_quote(s.summary_problem) << ",\n  \"library\": " << json_quote(s.library)
-    << ",\n  \"messages\": " << s.messages << ",\n  \"chunks\": " << s.chunks << ",\n  \"compression\": [";
-  bool first = true;
-  for (const auto& c : s.compression) {
-    o << (first ? "" : ", ") << json_quote(c);
-    first = false;
-  }
-  o << "],\n  \"start_ns\": " << s.start_ns << ",\n  \"end_ns\": " << s.end_ns << ",\n  \"duration_s\": "
-    << fmt("%.6f", s.duration_s) << ",\n  \"staging_present\": " << (s.staging_present ? "true" : "false")
-    << ",\n  \"verified\": " << (s.verified ? "true" : "false") << ",\n  \"problems\": [";
-  first = true;
-  for (const auto& p : s.problems) {
-    o << (first ? "" : ", ") << json_quote(p);
-    first = false;
-  }
-  o << "],\n  \"topics\": [";
-  first = true;
+  ordered_json topics = ordered_json::array();
   for (const auto& t : s.topics) {
-    o << (first ? "\n" : ",\n") << "    {\"topic\": " << json_quote(t.topic) << ", \"type\": " << json_quote(t.type)
-      << ", \"qos\": " << json_quote(t.qos) << ", \"messages\": " << t.messages << ", \"rate_hz\": "
-      << fmt("%.3f", t.rate_hz);
-    if (t.lost) o << ", \"lost\": " << *t.lost;
-    if (t.received) o << ", \"received\": " << *t.received;
-    if (t.readable) o << ", \"readable\": " << *t.readable;
-    o << "}";
-    first = false;
+    ordered_json j = {{"topic", t.topic}, {"type", t.type}, {"qos", t.qos}, {"messages", t.messages},
+                      {"rate_hz", t.rate_hz}};
+    if (t.lost) j["lost"] = *t.lost;
+    if (t.received) j["received"] = *t.received;
+    if (t.readable) j["readable"] = *t.readable;
+    topics.push_back(std::move(j));
   }
-  o << "\n  ],\n  \"episodes\": [";
-  first = true;
-  for (const auto& e : s.episodes) {
-    o << (first ? "\n" : ",\n") << "    {\"index\": " << e.index << ", \"start_ns\": " << e.start_ns
-      << ", \"end_ns\": " << e.end_ns << ", \"duration_s\": " << fmt("%.6f", e.duration_s)
-      << ", \"messages\": " << e.messages << ", \"outcome\": " << json_quote(e.outcome)
-      << ", \"health\": " << json_quote(e.health) << ", \"tags\": " << map_json(e.meta) << "}";
-    first = false;
-  }
-  o << "\n  ]";
-  if (s.recording) o << ",\n  \"recording\": " << map_json(*s.recording);
-  o << "\n}\n";
-  return o.str();
+  ordered_json episodes = ordered_json::array();
+  for (const auto& e : s.episodes)
+    episodes.push_back({{"index", e.index}, {"start_ns", e.start_ns}, {"end_ns", e.end_ns},
+                        {"duration_s", e.duration_s}, {"messages", e.messages}, {"outcome", e.outcome},
+                        {"health", e.health}, {"tags", map_json(e.meta)}});
+  ordered_json o = {{"file", s.path.string()},
+                    {"file_size", s.file_size},
+                    {"has_summary", s.has_summary},
+                    {"summary_problem", s.summary_problem},
+                    {"library", s.library},
+                    {"messages", s.messages},
+                    {"chunks", s.chunks},
+                    {"compression", s.compression},
+                    {"start_ns", s.start_ns},
+                    {"end_ns", s.end_ns},
+                    {"duration_s", s.duration_s},
+                    {"staging_present", s.staging_present},
+                    {"verified", s.verified},
+                    {"problems", s.problems},
+                    {"topics", std::move(topics)},
+                    {"episodes", std::move(episodes)}};
+  if (s.recording) o["recording"] = map_json(*s.recording);
+  // Labels and paths may hold any bytes: replace invalid UTF-8 rather than throw.
+  return o.dump(2, ' ', false, ordered_json::error_handler_t::replace) + "\n";
 }
 
 }  // namespace sa::logger

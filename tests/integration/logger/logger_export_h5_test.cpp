@@ -5,6 +5,8 @@
 #include "sa/exporter/export_hdf5.hpp"
 #include "sa/logger/recording_info.hpp"
 
+#include <nlohmann/json.hpp>
+
 namespace sa::logger_test {
 namespace {
 
@@ -47,13 +49,13 @@ class Export : public testing::Test {
       if (i == 0) {
         eps += "{\"index\": 0, \"first_tick\": 100, \"last_tick\": 1900, \"wrench_skip\": 10, \"eta_pause\": [500, 700],"
                " \"cameras\": [\"left\", \"right\"], \"image_bytes\": 300, \"camera_fps\": 30, \"health\": " +
-               logger::json_quote(health(0)) +
+               nlohmann::json(health(0)).dump() +
                ", \"tags\": {\"task\": \"C\", \"method\": \"shared\", \"operator\": \"expert\", \"participant\": \"2\","
                " \"seed\": \"5\", \"outcome\": \"success\", \"source\": \"trial\", \"end_reason\": \"trial_end\"}}";
       } else {
         eps += "{\"index\": 1, \"first_tick\": 2000, \"last_tick\": 2500, \"wrench_skip\": 10, \"eta_pause\": [500, 700],"
                " \"cameras\": [\"left\", \"right\"], \"image_bytes\": 300, \"camera_fps\": 30, \"health\": " +
-               logger::json_quote(health(1)) +
+               nlohmann::json(health(1)).dump() +
                ", \"tags\": {\"task\": \"D\", \"operator\": \"alice\", \"outcome\": \"failure\", \"source\": \"command\"}}";
       }
     }

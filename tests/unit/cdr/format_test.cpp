@@ -162,7 +162,7 @@ TEST_F(FormatTest, StringsAreQuotedWhereTheFormatNeedsIt) {
   }
   EXPECT_EQ(sa::cdr::json_quote("a\"b\\c\n\x01"), "\"a\\\"b\\\\c\\n\\u0001\"");
   EXPECT_EQ(sa::cdr::json_quote("caf\xc3\xa9"), "\"caf\xc3\xa9\"") << "valid UTF-8 is kept";
-  EXPECT_EQ(sa::cdr::json_quote("x\xff\xc3"), "\"x\\ufffd\\ufffd\"") << "invalid UTF-8 is replaced";
+  EXPECT_EQ(sa::cdr::json_quote("x\xff\xc3"), "\"x\xef\xbf\xbd\xef\xbf\xbd\"") << "invalid UTF-8 becomes U+FFFD";
   EXPECT_EQ(sa::cdr::csv_cell("a\"b"), "\"a\"\"b\"");
   EXPECT_EQ(sa::cdr::csv_cell("plain"), "plain");
 }

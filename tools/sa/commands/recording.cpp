@@ -10,6 +10,8 @@
 #include <cstdio>
 #include <filesystem>
 
+#include <nlohmann/json.hpp>
+
 #include "sa/common/error.hpp"
 #include "sa/dds/participant.hpp"
 #include "sa/logger/player.hpp"
@@ -71,14 +73,11 @@ int run_info(const InfoArgs& a) {
   return 0;
 }
 
-std::string episode_losses_json(const sa::logger::RecordingRecoverReport& rep) {
-  std::string j = "[";
-  for (const auto& e : rep.episode_losses) {
-    j += (j.size() > 1 ? ", " : "") + ("{\"index\": " + std::to_string(e.index)) +
-         ", \"recorded\": " + std::to_string(e.recorded) + ", \"recovered\": " + std::to_string(e.recovered) +
-         ", \"health\": " + sa::logger::json_quote(e.health_after) + "}";
-  }
-  return j + "]";
+nlohmann::ordered_json episode_losses_json(const sa::logger::RecordingRecoverReport& rep) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::array();
+  for (const auto& e : rep.episode_losses)
+    j.push_back({{"index", e.index}, {"recorded", e.recorded}, {"recovered", e.recovered}, {"health", e.health_after}});
+  return j;
 }
 
 int run_recover(const RecoverArgs& a) {
@@ -106,21 +105,24 @@ int run_recover(const RecoverArgs& a) {
     }
   }
   if (a.json) {
-    std::printf("{\"file\": %s, \"out\": %s, \"messages\": %llu, \"chunks\": %llu, \"bad_chunks\": %llu, "
-                "\"truncated_bytes\": %llu, \"staged_messages\": %llu, \"dropped_partial\": %llu, \"episodes\": %llu, "
-                "\"stop_reason\": %s, \"data_lost\": %s, \"lost_messages\": %llu, \"dropped_chunks\": %llu, "
-                "\"duplicate_chunks\": %zu, \"duplicate_messages\": %llu, \"episodes_damaged\": %s, \"damage\": %s}\n",
-                sa::logger::json_quote(in.string()).c_str(), sa::logger::json_quote(out.string()).c_str(),
-                static_cast<unsigned long long>(rep.messages), static_cast<unsigned long long>(rep.main.chunks),
-                static_cast<unsigned long long>(rep.main.bad_chunks),
-                static_cast<unsigned long long>(rep.main.truncated_bytes),
-                static_cast<unsigned long long>(rep.staged_messages),
-                static_cast<unsigned long long>(rep.dropped_partial), static_cast<unsigned long long>(rep.episodes),
-                sa::logger::json_quote(rep.main.stop_reason).c_str(), rep.data_lost() ? "true" : "false",
-                static_cast<unsigned long long>(rep.main.lost_messages()),
-                static_cast<unsigned long long>(rep.main.bad_chunks), rep.main.duplicate_chunks.size(),
-                static_cast<unsigned long long>(rep.main.duplicate_messages), episode_losses_json(rep).c_str(),
-                sa::logger::json_quote(rep.main.damage_text()).c_str());
+    const nlohmann::ordered_json j = {{"file", in.string()},
+                                      {"out", out.string()},
+                                      {"messages", rep.messages},
+                                      {"chunks", rep.main.chunks},
+                                      {"bad_chunks", rep.main.bad_chunks},
+                                      {"truncated_bytes", rep.main.truncated_bytes},
+                                      {"staged_messages", rep.staged_messages},
+                                      {"dropped_partial", rep.dropped_partial},
+                                      {"episodes", rep.episodes},
+                                      {"stop_reason", rep.main.stop_reason},
+                                      {"data_lost", rep.data_lost()},
+                                      {"lost_messages", rep.main.lost_messages()},
+                                      {"dropped_chunks", rep.main.bad_chunks},
+                                      {"duplicate_chunks", rep.main.duplicate_chunks.size()},
+                                      {"duplicate_messages", rep.main.duplicate_messages},
+                                      {"episodes_damaged", episode_losses_json(rep)},
+                                      {"damage", rep.main.damage_text()}};
+    std::printf("%s\n", j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace).c_str());
   } else {
     std::printf("recovered %llu messages into %s (%llu complete chunks kept, %llu damaged dropped, %llu bytes cut; %s)\n",
                 static_cast<unsigned long long>(rep.messages), out.c_str(),

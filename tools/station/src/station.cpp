@@ -21,6 +21,7 @@
 #include <vector>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
 #include "sa/camera_relay/camera_viewer.hpp"
@@ -53,19 +54,13 @@ std::string timestamp() {
   return buf;
 }
 
-std::string json_str(std::string_view s) {
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') {
-      o += '\\';
-      o += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      o += ' ';
-    } else {
-      o += c;
-    }
-  }
-  return o + "\"";
+// Text for the page: nlohmann escapes it; names from DDS may hold any bytes.
+std::string dump_json(const nlohmann::json& j) { return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace); }
+
+// Rounded for the display (and a short message): the page shows these figures, nothing computes with them.
+double rounded(double x, int decimals) {
+  const double scale = std::pow(10.0, decimals);
+  return std::isfinite(x) ? std::round(x * scale) / scale : 0.0;
 }
 
 const char* phase_name(int p) {
@@ -326,10 +321,8 @@ class Station {
     {
       std::lock_guard lock(s->mutex_);
       s->clients_.insert(c);
-      hello = "{\"type\":\"hello\",\"tasks\":[";
-      for (size_t i = 0; i < s->tasks_.size(); ++i) hello += (i ? "," : "") + json_str(s->tasks_[i]);
-      hello += "],\"task\":" + json_str(s->task_) + ",\"method\":" + json_str(s->method_) +
-               ",\"device\":" + json_str(s->o_.device) + "}";
+      hello = dump_json({{"type", "hello"}, {"tasks", s->tasks_}, {"task", s->task_}, {"method", s->method_},
+                         {"device", s->o_.device}});
     }
     std::lock_guard send(s->send_mutex_);
     mg_websocket_write(c, MG_WEBSOCKET_OPCODE_TEXT, hello.data(), hello.size());
@@ -458,21 +451,32 @@ class Station {
     const Eigen::Vector3d ee_O(ee_.position[0], ee_.position[1], ee_.position[2]);
     const Eigen::Vector3d ee_H = O_T_H_.inverse() * ee_O;
     const Eigen::Vector3d fb_H = O_T_H_.linear().transpose() * Eigen::Vector3d(hand_.feedback_force[0], hand_.feedback_force[1], hand_.feedback_force[2]);
-    std::string fps = "[";
-    for (const auto& s : receiver_->stats()) fps += (fps.size() > 1 ? "," : "") + fmt::format("{:.1f}", s.fps);
-    fps += "]";
-    return fmt::format(
-        "{{\"type\":\"hud\",\"graph\":{},\"task\":{},\"method\":{},\"device\":{},\"device_ok\":{},\"clutch\":{},"
-        "\"phase\":{},\"depth_mm\":{:.2f},\"lateral_n\":{:.2f},\"axial_n\":{:.2f},\"eta\":{:.3f},\"skill\":{},"
-        "\"feedback_h\":[{:.3f},{:.3f},{:.3f}],\"feedback_n\":{:.3f},\"ee_h_mm\":[{:.2f},{:.2f},{:.2f}],"
-        "\"episode\":{},\"take_stopped\":{},\"episode_event\":{},\"latency_ms\":{:.1f},\"latency_median_ms\":{:.1f},"
-        "\"latency_n\":{},\"fps\":{},\"recording\":{}}}",
-        json_str(graph_state_), json_str(task_), json_str(method_), json_str(o_.device), hand_.device_ok ? "true" : "false",
-        hand_.clutch ? "true" : "false", json_str(phase_name(static_cast<int>(contact_.phase))), 1e3 * contact_.depth,
-        contact_.lateral_force, contact_.axial_force, autonomy_.eta, json_str(autonomy_.skill), fb_H.x(), fb_H.y(),
-        fb_H.z(), fb_H.norm(), 1e3 * ee_H.x(), 1e3 * ee_H.y(), 1e3 * ee_H.z(), json_str(episode_),
-        stopped_take_ ? "true" : "false", json_str(last_episode_event_), latency_.last_ms(), latency_.median_ms(),
-        latency_.count(), fps, json_str(record_));
+    nlohmann::json fps = nlohmann::json::array();
+    for (const auto& st : receiver_->stats()) fps.push_back(rounded(st.fps, 1));
+    return dump_json({{"type", "hud"},
+                      {"graph", graph_state_},
+                      {"task", task_},
+                      {"method", method_},
+                      {"device", o_.device},
+                      {"device_ok", static_cast<bool>(hand_.device_ok)},
+                      {"clutch", static_cast<bool>(hand_.clutch)},
+                      {"phase", phase_name(static_cast<int>(contact_.phase))},
+                      {"depth_mm", rounded(1e3 * contact_.depth, 2)},
+                      {"lateral_n", rounded(contact_.lateral_force, 2)},
+                      {"axial_n", rounded(contact_.axial_force, 2)},
+                      {"eta", rounded(autonomy_.eta, 3)},
+                      {"skill", std::string(autonomy_.skill)},
+                      {"feedback_h", {rounded(fb_H.x(), 3), rounded(fb_H.y(), 3), rounded(fb_H.z(), 3)}},
+                      {"feedback_n", rounded(fb_H.norm(), 3)},
+                      {"ee_h_mm", {rounded(1e3 * ee_H.x(), 2), rounded(1e3 * ee_H.y(), 2), rounded(1e3 * ee_H.z(), 2)}},
+                      {"episode", episode_},
+                      {"take_stopped", stopped_take_},
+                      {"episode_event", last_episode_event_},
+                      {"latency_ms", rounded(latency_.last_ms(), 1)},
+                      {"latency_median_ms", rounded(latency_.median_ms(), 1)},
+                      {"latency_n", latency_.count()},
+                      {"fps", std::move(fps)},
+                      {"recording", record_}});
   }
 
   void broadcast_text(const std::string& s) {

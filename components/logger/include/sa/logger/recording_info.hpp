@@ -66,7 +66,5 @@ std::vector<EpisodeSummary> read_episodes(const mcap::Reader& reader);
 std::string format_table(const RecordingSummary& s);
 std::string format_json(const RecordingSummary& s);
 
-// JSON string literal with escapes.
-std::string json_quote(std::string_view s);
 
 }  // namespace sa::logger
