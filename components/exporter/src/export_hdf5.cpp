@@ -145,7 +145,7 @@ void write_root_attributes(hid_t f, const fs::path& src, const logger::Recording
   }
   h5::attr_string(f, "clock", clock);
   h5::attr_string(f, "time",
-                  "timestamps_ns: int64 capture stamps (sa::msg::Header.stamp_ns, images: CompressedImage.timestamp) "
+                  "timestamps_ns: int64 capture stamps (header.stamp_ns, images: CompressedImage.timestamp) "
                   "on the deployment clock, ns; simulated time when clock = simulated. Every stream keeps its own "
                   "stamps; align/<stream>[k] is the row of <stream> latest at or before control tick k "
                   "(observations/timestamps_ns[k]), -1 if none");

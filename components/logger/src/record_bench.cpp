@@ -58,10 +58,10 @@ class AnyControlWriter {
     writer_ = dds::Entity(w);
     sample_.assign(desc_->m_size + 16, std::byte{0});
   }
-  // Every project sample starts with sa_msg_Header; the rest stays zero (valid for every
+  // Every project sample starts with sa_msg_SampleHeader; the rest stays zero (valid for every
   // control type: enums 0, booleans false, bounded strings empty).
   void publish(int64_t stamp, const char* source) noexcept {
-    auto* h = reinterpret_cast<sa_msg_Header*>(sample_.data());
+    auto* h = reinterpret_cast<sa_msg_SampleHeader*>(sample_.data());
     copy_string(h->source, source);
     h->seq = ++seq_;
     h->stamp_ns = stamp;

@@ -23,10 +23,10 @@ foxglove_Time to_time(int64_t ns) {
   return foxglove_Time{static_cast<uint32_t>(ns / kNsPerSec), static_cast<uint32_t>(ns % kNsPerSec)};
 }
 
-foxglove_Pose to_pose(const Eigen::Isometry3d& T) {
+foxglove_Pose3 to_pose(const Eigen::Isometry3d& T) {
   const Eigen::Quaterniond q(T.linear());
   const Eigen::Vector3d p = T.translation();
-  return foxglove_Pose{{p.x(), p.y(), p.z()}, {q.x(), q.y(), q.z(), q.w()}};
+  return foxglove_Pose3{{p.x(), p.y(), p.z()}, {q.x(), q.y(), q.z(), q.w()}};
 }
 
 TaskParts task_parts(const sa_msg_TaskDescription& t) {
@@ -103,7 +103,7 @@ struct SceneSample {
     entities.resize(frames.size());
     for (const auto& v : s.visuals()) {
       const auto k = static_cast<size_t>(std::find(frames.begin(), frames.end(), v.frame) - frames.begin());
-      const foxglove_Color c{v.rgba[0], v.rgba[1], v.rgba[2], v.rgba[3]};
+      const foxglove_ColorRGBA c{v.rgba[0], v.rgba[1], v.rgba[2], v.rgba[3]};
       const foxglove_Vector3 size{v.size.x(), v.size.y(), v.size.z()};
       if (v.shape == ShapeKind::box) {
         cubes[k].push_back(foxglove_CubePrimitive{to_pose(v.pose), size, c});
@@ -178,7 +178,7 @@ class ScenePublisherNode final : public runtime::Component {
   // Once per task (configuration-like work: allocates).
   void set_task(const sa_msg_TaskDescription& t) noexcept {
     sa_msg_TaskDescription same = t;
-    same.header = sa_msg_Header{};
+    same.header = sa_msg_SampleHeader{};
     if (scene_ && std::memcmp(&same, &task_, sizeof same) == 0) return;  // republished, unchanged
     task_ = same;
     try {

@@ -71,7 +71,7 @@ class CycloneCdr : public ::testing::TestWithParam<dds_data_representation_id_t>
     return sa::cdr::decode(schema_->get(type), bytes);
   }
 
-  static void expect_header(const Value& v, const sa_msg_Header& h) {
+  static void expect_header(const Value& v, const sa_msg_SampleHeader& h) {
     const Value& hv = *v.member("header");
     EXPECT_EQ(hv.member("source")->as_string(), h.source);
     EXPECT_EQ(hv.member("seq")->as_uint(), h.seq);
@@ -85,8 +85,8 @@ class CycloneCdr : public ::testing::TestWithParam<dds_data_representation_id_t>
     for (size_t i = 0; i < N; ++i) EXPECT_EQ((*v)[i].as_double(), a[i]) << what << "[" << i << "]";
   }
 
-  static sa_msg_Header header(const char* source, uint64_t seq, int64_t stamp) {
-    sa_msg_Header h{};
+  static sa_msg_SampleHeader header(const char* source, uint64_t seq, int64_t stamp) {
+    sa_msg_SampleHeader h{};
     std::strncpy(h.source, source, sizeof(h.source) - 1);
     h.seq = seq;
     h.stamp_ns = stamp;

@@ -83,8 +83,8 @@ TEST(LoggerLoad, SixtySecondsOfTrialPlusTwoCamerasWithoutLoss) {
     }
     buf.assign(info->descriptor->m_size + 64, std::byte{0});
     EXPECT_TRUE(codec.decode(info->descriptor, m.data, buf.data())) << m.channel->topic;
-    // Every project type starts with sa_msg_Header.
-    const auto* h = reinterpret_cast<const sa_msg_Header*>(buf.data());
+    // Every project type starts with sa_msg_SampleHeader.
+    const auto* h = reinterpret_cast<const sa_msg_SampleHeader*>(buf.data());
     seqs[{m.channel->topic, h->source}].push_back(h->seq);
     if (info->id == "camera_frame_info") info_stamps[m.channel->topic].push_back(h->stamp_ns);
     if (info->qos == dds::QosProfile::control) {

@@ -43,9 +43,9 @@ TEST(IdlParser, ProjectIdlParsesWithEveryStructAndEnum) {
   for (size_t p = text.find("struct "); p != std::string::npos; p = text.find("struct ", p + 1)) ++structs;
   for (size_t p = text.find("enum "); p != std::string::npos; p = text.find("enum ", p + 1)) ++enums;
   EXPECT_EQ(s.type_names().size(), structs + enums);
-  for (const char* name : {"sa::msg::Header", "sa::msg::Wrench", "sa::msg::JointState", "sa::msg::ComponentStatus",
-                           "sa::msg::SkillStatus", "sa::msg::ContactPhase", "foxglove::CompressedImage",
-                           "foxglove::Time"}) {
+  for (const char* name : {"sa::msg::SampleHeader", "sa::msg::Wrench", "sa::msg::JointState",
+                           "sa::msg::ComponentStatus", "sa::msg::SkillStatus", "sa::msg::ContactPhase",
+                           "foxglove::CompressedImage", "foxglove::Time"}) {
     EXPECT_NE(s.find(name), nullptr) << name;
   }
 }
@@ -57,13 +57,13 @@ TEST(IdlParser, WrenchTreeMatchesTheIdl) {
   EXPECT_EQ(w.extensibility, Extensibility::final);
   ASSERT_EQ(w.members.size(), 3u);
   EXPECT_EQ(w.members[0].name, "header");
-  EXPECT_EQ(w.members[0].type, s.find("sa::msg::Header")) << "Header resolved from inside module sa::msg";
+  EXPECT_EQ(w.members[0].type, s.find("sa::msg::SampleHeader")) << "resolved from inside module sa::msg";
   EXPECT_EQ(w.members[1].name, "force");
   EXPECT_EQ(w.members[1].type->kind, Kind::array);
   EXPECT_EQ(w.members[1].type->bound, 3u);
   EXPECT_EQ(w.members[1].type->element->kind, Kind::float64);
   EXPECT_EQ(w.members[1].type->name, "double[3]");
-  const Type& h = s.get("::sa::msg::Header");
+  const Type& h = s.get("::sa::msg::SampleHeader");
   EXPECT_EQ(h.members[0].type->kind, Kind::string);
   EXPECT_EQ(h.members[0].type->bound, 31u);
   EXPECT_EQ(h.members[1].type->kind, Kind::uint64);

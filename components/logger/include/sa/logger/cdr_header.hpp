@@ -1,8 +1,8 @@
 #pragma once
 // Reading the few fields the logger needs straight from serialized samples, without
-// decoding the whole type: the leading sa::msg::Header {string<31> source; uint64 seq;
+// decoding the whole type: the leading sa::msg::SampleHeader {string<31> source; uint64 seq;
 // int64 stamp_ns} of every project sample, and the capture time of a
-// foxglove::CompressedImage (which has no Header).
+// foxglove::CompressedImage (which has no header).
 //
 // Input: one serialized sample *including* its 4-byte encapsulation header, exactly as
 // dds_takecdr + ddsi_serdata_to_ser give it. Supported encapsulations:
@@ -23,7 +23,7 @@ struct SampleHeader {
   int64_t stamp_ns = 0;     // deployment clock, ns
 };
 
-// Parses the leading Header. Returns false (and leaves `out` unspecified) when the bytes
+// Parses the leading SampleHeader. Returns false (and leaves `out` unspecified) when the bytes
 // are too short, the encapsulation is unknown, or the source string is malformed
 // (length 0 or above 32 including the NUL, or no terminating NUL). Never reads out of bounds.
 bool parse_sample_header(std::span<const std::byte> cdr, SampleHeader& out) noexcept;

@@ -34,7 +34,7 @@ struct EpisodeAction {
   EpisodeSource source = EpisodeSource::command;
   KeyValues tags;           // from the event detail or the command arguments
   uint64_t request_id = 0;  // Command.request_id (0 for events)
-  int64_t stamp_ns = 0;     // Header.stamp_ns of the event/command
+  int64_t stamp_ns = 0;     // header.stamp_ns of the event/command
 };
 
 // Parses Command.args ("start task=C operator=alice"). Returns nullopt and sets `error`

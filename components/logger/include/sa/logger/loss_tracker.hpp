@@ -1,14 +1,14 @@
 #pragma once
 // Loss detection from what arrives, independent of the transport's own counters.
 //
-// SequenceTracker: every project sample carries Header.seq, a per-writer counter that
+// SequenceTracker: every project sample carries header.seq, a per-writer counter that
 // starts at 1 and grows by 1 per sample. Per writer (identified by its DDS publication
 // handle, so that two writers with the same source name and a restarted process each get
 // their own baseline) a jump from s to s + 1 + g counts g lost samples. The first sample
 // of a writer sets its baseline (nothing before it is counted: the logger may have
 // started later). A sequence number that does not grow counts as out-of-order.
 //
-// ImageLossTracker: foxglove::CompressedImage has no Header. A camera writes each image
+// ImageLossTracker: foxglove::CompressedImage has no header. A camera writes each image
 // and then its sa::msg::CameraFrameInfo with the same capture stamp, so images are
 // matched to frame infos by stamp: an info whose image never came, and the frames of an
 // info sequence gap whose image did not come either, are lost images.
