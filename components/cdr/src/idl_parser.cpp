@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <cstdint>
 #include <cstdlib>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -152,10 +153,37 @@ struct Annotation {
 
 constexpr int kMaxNesting = 64;  // type-spec and module nesting; guards the recursion
 
+std::string fold_case(std::string_view s) {
+  std::string out(s);
+  for (auto& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
+// IDL 4.2 keywords (7.2.4), case-folded: an identifier may not match one in any case.
+bool is_idl_keyword(std::string_view folded) {
+  static const char* const kKeywords[] = {
+      "abstract",  "any",       "alias",     "attribute", "bitfield",   "bitmask",     "bitset",    "boolean",
+      "case",      "char",      "component", "connector", "const",      "consumes",    "context",   "custom",
+      "default",   "double",    "exception", "emits",     "enum",       "eventtype",   "factory",   "false",
+      "finder",    "fixed",     "float",     "getraises", "getter",     "home",        "import",    "in",
+      "inout",     "interface", "local",     "long",      "manages",    "map",         "mirrorport", "module",
+      "multiple",  "native",    "object",    "octet",     "oneway",     "out",         "primarykey", "private",
+      "port",      "porttype",  "provides",  "public",    "publishes",  "raises",      "readonly",  "setraises",
+      "setter",    "sequence",  "short",     "string",    "struct",     "supports",    "switch",    "true",
+      "truncatable", "typedef", "typeid",    "typename",  "typeprefix", "unsigned",    "union",     "uses",
+      "valuebase", "valuetype", "void",      "wchar",     "wstring",    "int8",        "uint8",     "int16",
+      "int32",     "int64",     "uint16",    "uint32",    "uint64"};
+  for (const char* k : kKeywords) {
+    if (folded == k) return true;
+  }
+  return false;
+}
+
 class Parser {
  public:
-  Parser(Schema::Store& store, std::vector<Token> tokens, std::string_view origin, Extensibility default_ext)
-      : s_(store), tokens_(std::move(tokens)), origin_(origin), default_ext_(default_ext) {}
+  Parser(Schema::Store& store, std::vector<Token> tokens, std::string_view origin, Extensibility default_ext,
+         bool idl4_identifiers)
+      : s_(store), tokens_(std::move(tokens)), origin_(origin), default_ext_(default_ext), idl4_(idl4_identifiers) {}
 
   void run() {
     while (peek().kind != Tok::end) definition();
@@ -197,6 +225,15 @@ class Parser {
     next();
     // IDL escaped identifiers: a leading underscore is not part of the name.
     return t.text[0] == '_' && t.text.size() > 1 ? t.text.substr(1) : t.text;
+  }
+  // The name a definition introduces. With IDL 4 rules, an unescaped keyword is refused.
+  std::string defined_identifier(const char* what) {
+    const Token t = peek();
+    std::string name = identifier(what);
+    if (idl4_ && t.text[0] != '_' && is_idl_keyword(fold_case(name))) {
+      fail(t, "'" + name + "' is an IDL keyword (in any case); escape it as '_" + name + "'");
+    }
+    return name;
   }
   static std::string describe(const Token& t) {
     switch (t.kind) {
@@ -256,11 +293,53 @@ class Parser {
                    (s_.constants.count(r.text) ? " (it is a constant)" : " (types must be defined before use)"));
   }
 
-  void define(const std::string& name, const Token& at) {
+  void define(const std::string& name, const Token& at, bool is_type = true) {
     if (auto it = s_.defined_at.find(name); it != s_.defined_at.end()) {
       fail(at, "redefinition of '" + name + "' (first defined at " + it->second + ")");
     }
     s_.defined_at[name] = std::string(origin_) + ":" + std::to_string(at.line);
+    define_folded(name, at, is_type);
+  }
+
+  // ---- IDL 4 identifier rules (idl4_ only: recordings of older IDL must still parse) ----
+  // Names that differ only in case collide (IDL 4.2 7.2.3).
+  void define_folded(const std::string& name, const Token& at, bool is_type) {
+    if (!idl4_) return;
+    const auto [it, fresh] = folded_.try_emplace(fold_case(name), Folded{name, is_type});
+    if (!fresh) fail(at, "'" + name + "' collides with '" + it->second.name + "' (IDL identifiers ignore case)");
+  }
+
+  // An unqualified name used in a struct enters the struct's scope (IDL 4.2 7.5.2), so no
+  // member may have it: `Header header;` is an error.
+  void note_use(const NameRef& r) {
+    if (!idl4_ || !struct_ || r.absolute) return;
+    const std::string first = r.text.substr(0, r.text.find("::"));
+    const std::string f = fold_case(first);
+    if (auto it = struct_->members.find(f); it != struct_->members.end()) {
+      fail(r.at, "type name '" + first + "' collides with member '" + it->second + "' of struct '" + struct_->name +
+                     "' (IDL identifiers ignore case)");
+    }
+    struct_->used.try_emplace(f, first);
+  }
+
+  void note_member(const Token& at, const std::string& member) {
+    if (!idl4_) return;
+    const std::string f = fold_case(member);
+    const std::string what = "member '" + member + "' of struct '" + struct_->name + "' ";
+    const std::string why = " (IDL identifiers ignore case)";
+    if (f == struct_->folded_name) fail(at, what + "has the struct's name" + why);
+    if (auto it = struct_->members.find(f); it != struct_->members.end()) {
+      fail(at, what + "collides with member '" + it->second + "'" + why);
+    }
+    if (auto it = struct_->used.find(f); it != struct_->used.end()) {
+      fail(at, what + "collides with the type name '" + it->second + "' it uses" + why);
+    }
+    // Stricter than IDL 4, as Fast DDS's fastddsgen checks: no member may be named like a type
+    // defined before it in the enclosing module, whether the struct uses it or not.
+    if (auto it = folded_.find(fold_case(scoped(member))); it != folded_.end() && it->second.is_type) {
+      fail(at, what + "collides with type '" + it->second.name + "' of its module" + why + "; fastddsgen refuses it");
+    }
+    struct_->members.emplace(f, member);
   }
 
   // ---- constants ----
@@ -499,13 +578,14 @@ class Parser {
       if (is_word(unsupported)) fail(at, "'" + std::string(unsupported) + "' is not supported");
     }
     const NameRef r = scoped_name();
+    note_use(r);
     return resolve_type(r);
   }
 
   // name ('[' N ']')* applied to `base`.
   std::pair<std::string, const Type*> declarator(const Type* base, const char* what) {
     const Token at = peek();
-    std::string name = identifier(what);
+    std::string name = defined_identifier(what);
     std::vector<uint32_t> dims;
     while (accept_punct("[")) {
       dims.push_back(bound_value("an array size"));
@@ -522,7 +602,7 @@ class Parser {
     const Token at = peek();
     if (accept_word("module")) {
       if (scope_.size() >= kMaxNesting) fail(at, "modules nested too deeply");
-      scope_.push_back(identifier("a module name"));
+      scope_.push_back(defined_identifier("a module name"));
       expect_punct("{", "after the module name");
       while (!accept_punct("}")) {
         if (peek().kind == Tok::end) fail(at, "module '" + scope_.back() + "' is not closed");
@@ -546,7 +626,8 @@ class Parser {
 
   void struct_definition(const std::vector<Annotation>& anns, const Token& at) {
     const Token name_tok = peek();
-    const std::string name = scoped(identifier("a struct name"));
+    const std::string short_name = defined_identifier("a struct name");
+    const std::string name = scoped(short_name);
     if (is_punct(";")) fail(name_tok, "forward declarations are not supported (struct '" + name + "')");
     const Type* base = nullptr;
     if (accept_punct(":")) {
@@ -559,6 +640,10 @@ class Parser {
     Type* t = new_type(Kind::structure, name);
     t->extensibility = extensibility(anns);
     if (base) t->members = base->members;
+    if (idl4_) {
+      struct_.emplace(StructScope{name, fold_case(short_name), {}, {}});
+      for (const auto& m : t->members) struct_->members.emplace(fold_case(m.name), m.name);
+    }
     while (!accept_punct("}")) {
       if (peek().kind == Tok::end) fail(at, "struct '" + name + "' is not closed");
       const std::vector<Annotation> manns = annotations();
@@ -575,17 +660,19 @@ class Parser {
         const Token mt = peek();
         auto [mname, dtype] = declarator(mtype, "a member name");
         if (t->find_member(mname)) fail(mt, "duplicate member '" + mname + "' in struct '" + name + "'");
+        note_member(mt, mname);
         t->members.push_back(Member{mname, dtype, is_key});
       } while (accept_punct(","));
       expect_punct(";", "after a member of struct '" + name + "'");
     }
     expect_punct(";", "after struct '" + name + "' '}'");
+    struct_.reset();
     s_.named[name] = t;
   }
 
   void enum_definition(const std::vector<Annotation>& anns, const Token& at) {
     const Token name_tok = peek();
-    const std::string name = scoped(identifier("an enum name"));
+    const std::string name = scoped(defined_identifier("an enum name"));
     define(name, name_tok);
     Type* t = new_type(Kind::enumeration, name);
     if (const Annotation* bb = find_annotation(anns, "bit_bound")) {
@@ -600,7 +687,7 @@ class Parser {
       if (peek().kind == Tok::end) fail(at, "enum '" + name + "' is not closed");
       const std::vector<Annotation> eanns = annotations();
       const Token et = peek();
-      const std::string ename = identifier("an enumerator");
+      const std::string ename = defined_identifier("an enumerator");
       int64_t v = next_value;
       if (const Annotation* va = find_annotation(eanns, "value")) {
         if (va->args.empty()) fail(va->at, "@value takes an integer");
@@ -614,6 +701,7 @@ class Parser {
       t->enumerators.push_back(Enumerator{ename, v});
       // IDL enumerators live in the enclosing scope: usable as constants (array sizes rarely, but legal).
       s_.constants[scoped(ename)] = v;
+      define_folded(scoped(ename), et, false);
       next_value = v + 1;
       if (!accept_punct(",")) {
         expect_punct("}", "after the last enumerator of '" + name + "'");
@@ -641,13 +729,13 @@ class Parser {
     const Token type_tok = peek();
     const Type* t = type_spec(0);
     const Token name_tok = peek();
-    const std::string name = scoped(identifier("a constant name"));
+    const std::string name = scoped(defined_identifier("a constant name"));
     expect_punct("=", "after the constant name");
     const bool integral = t->is_primitive() && t->kind != Kind::float32 && t->kind != Kind::float64 &&
                           t->kind != Kind::boolean && t->kind != Kind::char8;
     if (integral) {
       const int64_t v = const_expr();
-      define(name, name_tok);
+      define(name, name_tok, false);
       s_.constants[name] = v;
     } else {
       // Non-integer constants cannot size anything: skip their value.
@@ -665,14 +753,29 @@ class Parser {
   std::string_view origin_;
   Extensibility default_ext_;
   std::vector<std::string> scope_;
+
+  // IDL 4 identifier rules.
+  struct Folded {
+    std::string name;  // scoped, as written
+    bool is_type = false;
+  };
+  struct StructScope {
+    std::string name;                             // scoped
+    std::string folded_name;                      // the struct's own identifier, case-folded
+    std::map<std::string, std::string> members;   // case-folded -> as written
+    std::map<std::string, std::string> used;      // unqualified names used, first component
+  };
+  bool idl4_ = false;
+  std::map<std::string, Folded> folded_;          // module-level definitions by case-folded scoped name
+  std::optional<StructScope> struct_;             // the struct being parsed (idl4_ only)
 };
 
 }  // namespace
 
 void parse_idl(Schema::Store& store, std::string_view text, std::string_view origin,
-               Extensibility default_extensibility) {
+               Extensibility default_extensibility, bool idl4_identifiers) {
   Lexer lexer(text, origin);
-  Parser parser(store, lexer.run(), origin, default_extensibility);
+  Parser parser(store, lexer.run(), origin, default_extensibility, idl4_identifiers);
   parser.run();
 }
 

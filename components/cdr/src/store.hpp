@@ -19,9 +19,10 @@ struct Schema::Store {
 };
 
 // Parses `text` into `store`. Throws sa::ConfigError "origin:line:col: message". The caller
-// rolls back on error.
+// rolls back on error. `idl4_identifiers`: also apply the identifier rules of
+// check_idl4_identifiers (types.hpp).
 void parse_idl(Schema::Store& store, std::string_view text, std::string_view origin,
-               Extensibility default_extensibility);
+               Extensibility default_extensibility, bool idl4_identifiers = false);
 
 // Edit distance, for "did you mean" suggestions.
 size_t edit_distance(std::string_view a, std::string_view b);

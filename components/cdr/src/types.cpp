@@ -87,6 +87,11 @@ std::string_view strip_global(std::string_view name) {
 
 }  // namespace
 
+void check_idl4_identifiers(std::string_view idl, std::string_view origin) {
+  Schema::Store scratch;
+  parse_idl(scratch, idl, origin, Extensibility::final, true);
+}
+
 Schema::Schema() : store_(std::make_unique<Store>()) {}
 
 Schema::Schema(std::string_view idl, std::string_view origin, Extensibility default_extensibility) : Schema() {

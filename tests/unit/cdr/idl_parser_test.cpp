@@ -189,6 +189,76 @@ TEST(IdlParser, ErrorsNameLineColumnAndCause) {
   EXPECT_NE(parse_error(deep).find("nested too deeply"), std::string::npos) << "no stack exhaustion";
 }
 
+// The error message of check_idl4_identifiers on `idl`, or "" if it passes.
+std::string idl4_error(const std::string& idl) {
+  try {
+    sa::cdr::check_idl4_identifiers(idl, "t.idl");
+  } catch (const sa::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(IdlParser, Idl4RulesRefuseKeywordsAsIdentifiers) {
+  EXPECT_EQ(idl4_error("module m {\n  struct S { @key string<31> component; };\n};"),
+            "t.idl:2:30: 'component' is an IDL keyword (in any case); escape it as '_component'");
+  EXPECT_NE(idl4_error("struct S { long Boolean; };").find("'Boolean' is an IDL keyword"), std::string::npos);
+  EXPECT_NE(idl4_error("module Module { struct S { long a; }; };").find("'Module' is an IDL keyword"),
+            std::string::npos);
+  EXPECT_NE(idl4_error("enum E { TRUE, NO };").find("'TRUE' is an IDL keyword"), std::string::npos);
+  EXPECT_EQ(idl4_error("struct S { @key string<31> _component; long _x; };"), "") << "escaped identifiers";
+  // The escape is not part of the name: generated code and type information say `component`.
+  const Schema s("struct S { @key string<31> _component; };");
+  ASSERT_NE(s.get("S").find_member("component"), nullptr);
+  EXPECT_TRUE(s.get("S").find_member("component")->key);
+}
+
+TEST(IdlParser, Idl4RulesRefuseNamesThatDifferOnlyInCase) {
+  EXPECT_EQ(idl4_error("module m {\n  struct Header { uint64 seq; };\n  struct S { Header header; };\n};"),
+            "t.idl:3:21: member 'header' of struct 'm::S' collides with the type name 'Header' it uses "
+            "(IDL identifiers ignore case)");
+  EXPECT_NE(idl4_error("struct S { long x; double X; };").find("member 'X' of struct 'S' collides with member 'x'"),
+            std::string::npos);
+  EXPECT_NE(idl4_error("struct Bar { long bar; };").find("member 'bar' of struct 'Bar' has the struct's name"),
+            std::string::npos);
+  EXPECT_NE(idl4_error("struct A { long x; };\nstruct a { long y; };").find("t.idl:2:8: 'a' collides with 'A'"),
+            std::string::npos);
+  EXPECT_NE(idl4_error("enum E { RED };\nconst long red = 1;").find("'red' collides with 'RED'"), std::string::npos);
+  // A name used unqualified enters the struct's scope, also from an outer module.
+  EXPECT_NE(idl4_error("module o { struct Header { long s; }; module m { struct S { long header; Header h; }; }; };")
+                .find("type name 'Header' collides with member 'header' of struct 'o::m::S'"),
+            std::string::npos);
+  // Qualified, only its first identifier enters the scope: IDL 4 accepts this.
+  EXPECT_EQ(idl4_error("module m { module h { struct Header { long s; }; }; struct S { h::Header header; }; };"), "");
+}
+
+TEST(IdlParser, Idl4RulesAlsoRefuseWhatFastddsgenRefuses) {
+  // fastddsgen 2.3 refuses a member named like a type defined before it in the same module,
+  // used or not (IDL 4 allows it); a type of another module, or defined later, is fine.
+  EXPECT_NE(idl4_error("module m { struct Foo { long x; }; struct Bar { long foo; }; };")
+                .find("member 'foo' of struct 'm::Bar' collides with type 'm::Foo' of its module"),
+            std::string::npos);
+  EXPECT_EQ(idl4_error("module m { struct Bar { long foo; }; struct Foo { long x; }; };"), "");
+  EXPECT_EQ(idl4_error("module m { struct Foo { long x; }; module n { struct Bar { long foo; }; }; };"), "");
+  EXPECT_EQ(idl4_error("module m { enum E { A }; struct Bar { long a; }; };"), "") << "enumerators are not types";
+}
+
+TEST(IdlParser, DecodingKeepsAcceptingWhatIdl4Refuses) {
+  // Recordings made with the project's IDL before it followed IDL 4 carry it as their schema.
+  const char* old_style = R"(
+    module sa { module msg {
+      struct Header { string<31> source; uint64 seq; int64 stamp_ns; };
+      struct ComponentStatus { Header header; @key string<31> component; long Boolean; };
+    }; };
+  )";
+  EXPECT_NE(idl4_error(old_style), "");
+  const Schema s(old_style);
+  const Type& c = s.get("sa::msg::ComponentStatus");
+  ASSERT_EQ(c.members.size(), 3u);
+  EXPECT_EQ(c.members[0].type, s.find("sa::msg::Header"));
+  EXPECT_EQ(c.members[1].name, "component");
+}
+
 TEST(IdlParser, FailedAddLeavesSchemaUnchanged) {
   Schema s("module m { struct A { long x; }; };");
   EXPECT_THROW(s.add("module m { struct B { long y; }; struct C { Nope z; }; };", "second.idl"), sa::ConfigError);

@@ -87,6 +87,18 @@ struct Type {
 
 std::string_view to_string(Kind k) noexcept;
 
+// Checks `idl` against the identifier rules of IDL 4 that Schema does not apply, so that
+// recordings of older project IDL (`Header header;`, a member named `component`) still
+// decode, and against fastddsgen's stricter form of one of them:
+//   - a keyword in any case as an identifier, unless escaped (`_component`, IDL 4.2 7.2.4);
+//   - two definitions in one scope whose names differ only in case (7.2.3);
+//   - a member named like its struct, or like an unqualified name the struct uses
+//     (`Header header;`: the use brings `Header` into the struct's scope, 7.5.2);
+//   - a member named like a type defined before it in its module (Fast DDS's fastddsgen
+//     refuses this; IDL 4 allows it).
+// Parses the subset Schema parses. Throws sa::ConfigError "origin:line:col: why".
+void check_idl4_identifiers(std::string_view idl, std::string_view origin = "<idl>");
+
 // A set of types parsed from one or more IDL texts. Type pointers stay valid for the
 // schema's lifetime (also across moves). Not copyable.
 class Schema {
