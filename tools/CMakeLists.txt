@@ -2,6 +2,7 @@
 add_subdirectory(catalog)
 add_subdirectory(launcher)
 add_subdirectory(bench)
+add_subdirectory(inspector)
 add_subdirectory(study)
 add_subdirectory(station)
 add_subdirectory(sa)

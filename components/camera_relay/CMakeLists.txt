@@ -1,6 +1,6 @@
 # sa::camera_relay: the DDS-free core (renderer, scene, frame sources, JPEG, receive
 # statistics, the MJPEG HTTP server). sa::camera_relay_node: the camera_relay and
-# camera_monitor components, the live viewer and the camera benchmark (DDS).
+# camera_monitor components and the live viewer (DDS); the benchmark is in tools/bench.
 pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
 pkg_check_modules(LIBPNG REQUIRED IMPORTED_TARGET libpng)
 
@@ -24,7 +24,5 @@ sa_add_library(NAME camera_relay_node
   SOURCES
     src/camera_relay_node.cpp
     src/camera_viewer.cpp
-    src/camera_bench.cpp
-  PUBLIC_DEPS sa::camera_relay sa::runtime
-  PRIVATE_DEPS sa::task)
+  PUBLIC_DEPS sa::camera_relay sa::runtime sa::task)
 set_property(GLOBAL APPEND PROPERTY SA_COMPONENT_LIBRARIES sa::camera_relay_node)

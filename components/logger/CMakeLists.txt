@@ -1,7 +1,8 @@
 # sa::logger: the DDS-free core (CDR header parsing, loss tracking, episodes and health,
 # the MCAP recording writer with episode staging, recording summary and recovery).
 # sa::logger_node: the Recorder (DDS readers, dds_takecdr), the `logger` component, the
-# sample codec (Cyclone's serializer on a private domain), playback and the benchmark.
+# sample codec (Cyclone's serializer on a private domain) and playback; the benchmark is in
+# tools/bench.
 sa_add_library(NAME logger
   SOURCES
     src/cdr_header.cpp
@@ -20,6 +21,5 @@ sa_add_library(NAME logger_node
     src/logger_node.cpp
     src/sample_codec.cpp
     src/player.cpp
-    src/record_bench.cpp
   PUBLIC_DEPS sa::logger sa::runtime sa::dds sa::idl)
 set_property(GLOBAL APPEND PROPERTY SA_COMPONENT_LIBRARIES sa::logger_node)

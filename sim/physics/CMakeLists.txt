@@ -17,6 +17,5 @@ sa_add_library(NAME sim_physics
     src/arm_limits.cpp
     src/follower_scene.cpp
     src/sensing.cpp
-    src/benchmark.cpp
   PUBLIC_DEPS sa::common sa::robot_model sa::task Eigen3::Eigen PkgConfig::ODE
   PRIVATE_DEPS spdlog::spdlog)

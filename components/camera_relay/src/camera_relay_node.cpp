@@ -28,7 +28,7 @@
 #include "sa/robot_model/robot_model.hpp"
 #include "sa/robot_model/tool.hpp"
 #include "sa/task/task.hpp"
-#include "task_scene.hpp"
+#include "sa/camera_relay/task_scene.hpp"
 
 namespace sa::camera_relay {
 namespace {

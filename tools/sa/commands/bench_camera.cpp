@@ -5,7 +5,7 @@
 #include <memory>
 #include <string>
 
-#include "sa/camera_relay/camera_bench.hpp"
+#include "sa/bench/camera.hpp"
 #include "sa/tools/command.hpp"
 
 namespace {

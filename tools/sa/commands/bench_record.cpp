@@ -1,7 +1,7 @@
 // `sa bench record [--duration S] [--cameras N] [--image-kb K] [--compression C] [--json]`
 #include <cstdio>
 
-#include "sa/logger/record_bench.hpp"
+#include "sa/bench/record.hpp"
 #include "sa/tools/command.hpp"
 
 namespace {

@@ -11,7 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "sa/common/error.hpp"
-#include "sa/sim/benchmark.hpp"
+#include "sa/bench/sim.hpp"
 #include "sa/task/task.hpp"
 #include "sa/tools/command.hpp"
 

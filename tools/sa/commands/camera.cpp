@@ -10,7 +10,7 @@
 
 #include <fmt/format.h>
 
-#include "sa/camera_relay/camera_bench.hpp"
+#include "sa/bench/camera.hpp"
 #include "sa/camera_relay/camera_viewer.hpp"
 #include "sa/camera_relay/image_io.hpp"
 #include "sa/common/error.hpp"

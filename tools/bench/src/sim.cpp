@@ -1,4 +1,4 @@
-#include "sa/sim/benchmark.hpp"
+#include "sa/bench/sim.hpp"
 
 #include <algorithm>
 #include <array>

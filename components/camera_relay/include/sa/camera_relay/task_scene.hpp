@@ -1,5 +1,5 @@
 #pragma once
-// Scene geometry from a simulator task file (internal to the camera_relay node library).
+// Scene geometry from a task file: the camera_relay node and the camera benchmark.
 #include "sa/camera_relay/scene.hpp"
 #include "sa/task/task.hpp"
 

@@ -1,4 +1,4 @@
-#include "sa/camera_relay/camera_bench.hpp"
+#include "sa/bench/camera.hpp"
 
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -24,7 +24,7 @@
 #include "sa/runtime/process_host.hpp"
 #include "sa/runtime/registry.hpp"
 #include "sa/task/task.hpp"
-#include "task_scene.hpp"
+#include "sa/camera_relay/task_scene.hpp"
 
 namespace sa::camera_relay {
 namespace {

@@ -1,4 +1,4 @@
-#include "sa/logger/record_bench.hpp"
+#include "sa/bench/record.hpp"
 
 #include <signal.h>
 #include <sys/resource.h>
