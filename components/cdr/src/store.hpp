@@ -23,7 +23,4 @@ struct Schema::Store {
 void parse_idl(Schema::Store& store, std::string_view text, std::string_view origin,
                Extensibility default_extensibility);
 
-// Edit distance, for "did you mean" suggestions.
-size_t edit_distance(std::string_view a, std::string_view b);
-
 }  // namespace sa::cdr

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <thread>
 
+#include "sa/common/edit_distance.hpp"
 #include "sa/common/time.hpp"
 
 namespace sa::inspector {
@@ -271,22 +272,10 @@ Discovery::DescriptorPtr Discovery::remote_descriptor(const std::string& topic, 
 
 std::vector<std::string> closest_names(const std::string& name, const std::vector<std::string>& candidates,
                                        size_t max) {
-  auto distance = [](const std::string& a, const std::string& b) {
-    std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
-    for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;
-    for (size_t i = 1; i <= a.size(); ++i) {
-      cur[0] = i;
-      for (size_t j = 1; j <= b.size(); ++j) {
-        cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      }
-      std::swap(prev, cur);
-    }
-    return prev[b.size()];
-  };
   std::vector<std::pair<size_t, std::string>> scored;
   for (const auto& c : candidates) {
     // A candidate containing the whole query ("joint" in "sa/leader/joint_state") ranks first.
-    const size_t d = c.find(name) != std::string::npos ? 0 : distance(name, c);
+    const size_t d = c.find(name) != std::string::npos ? 0 : edit_distance(name, c);
     scored.emplace_back(d, c);
   }
   std::sort(scored.begin(), scored.end());
