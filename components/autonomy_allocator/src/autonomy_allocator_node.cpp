@@ -11,6 +11,7 @@
 #include "sa/autonomy_allocator/autonomy_allocator.hpp"
 #include "sa/common/key_values.hpp"
 #include "sa/dds/topic_registry.hpp"
+#include "sa/runtime/node_io.hpp"
 
 namespace sa::autonomy_allocator {
 namespace {
@@ -26,7 +27,6 @@ struct SkillTag {
 class AutonomyAllocatorNode final : public runtime::Component {
  public:
   void configure(runtime::ComponentContext& ctx, Params& p) override {
-    ctx_ = &ctx;
     AllocatorConfig c;
     const std::string policy = p.get_string("policy", "hysteresis", {"hysteresis", "threshold", "jam_aware"});
     c.policy = policy == "threshold" ? Policy::threshold : policy == "jam_aware" ? Policy::jam_aware : Policy::hysteresis;
@@ -47,10 +47,11 @@ class AutonomyAllocatorNode final : public runtime::Component {
     half_period_ns_ = static_cast<int64_t>(std::llround(0.5e9 / ctx.rate_hz()));
     contact_in_ = ctx.reader(dds::topics::contact_state());
     status_in_ = ctx.reader(dds::topics::skill_status());
-    command_in_ = ctx.reader(dds::topics::command());
+    commands_ = runtime::CommandDispatcher(ctx);
+    commands_.on("override", [this](const sa_msg_Command& cmd, int64_t now) { handle_override(cmd, now); });
     if (c.leader_speed_limit > 0.0) leader_in_ = ctx.reader(dds::topics::leader_ee_pose());
     level_out_ = ctx.writer(dds::topics::autonomy_level());
-    events_ = ctx.writer(dds::topics::event());
+    events_ = runtime::EventWriter(ctx);
     ctx.log().info("policy {}, f_on {} N, f_off {} N, dwell {} s, off delay {} s, ramp {} s", to_string(c.policy),
                    c.f_on, c.f_off, c.dwell_s, c.off_delay_s, c.ramp_s);
   }
@@ -65,7 +66,7 @@ class AutonomyAllocatorNode final : public runtime::Component {
 
   void step(const runtime::TickInfo& t) noexcept override {
     const int64_t now = t.now_ns;
-    command_in_.take_each([&](const sa_msg_Command& c, const dds_sample_info_t&) { handle_command(c, now); });
+    commands_.poll(now);
 
     sa_msg_ContactState cs{};
     if (contact_in_.take_latest(cs) > 0) {
@@ -124,7 +125,7 @@ class AutonomyAllocatorNode final : public runtime::Component {
       char detail[256];
       std::snprintf(detail, sizeof(detail), "eta_target=%g reason=%s lateral_force_n=%.3f skill=%s", out_.target,
                     to_string(out_.reason), contact_.lateral_force, current_.valid ? current_.name : "");
-      event("autonomy", detail, out_.target, now);
+      events_.publish("autonomy", detail, out_.target, now);
     }
     last_target_ = out_.target;
   }
@@ -141,10 +142,7 @@ class AutonomyAllocatorNode final : public runtime::Component {
 
  private:
   // verb "override", args "eta=0", "eta=1" (any value in [0, 1]) or "eta=auto".
-  void handle_command(const sa_msg_Command& c, int64_t now) noexcept {
-    const std::string_view target(c.target, strnlen(c.target, sizeof(c.target)));
-    if (!(target == "*" || target == ctx_->name() || target == ctx_->type())) return;
-    if (std::strncmp(c.verb, "override", sizeof(c.verb)) != 0) return;
+  void handle_override(const sa_msg_Command& c, int64_t now) noexcept {
     char detail[384];
     try {
       const KeyValues kv = parse_key_values(std::string_view(c.args, strnlen(c.args, sizeof(c.args))));
@@ -166,34 +164,25 @@ class AutonomyAllocatorNode final : public runtime::Component {
         ++commands_rejected_;
         std::snprintf(detail, sizeof(detail), "request_id=%" PRIu64 " verb=override args=%.255s reason=%s",
                       c.request_id, c.args, why);
-        event("command_rejected", detail, 0.0, now);
+        events_.publish("command_rejected", detail, 0.0, now);
         return;
       }
       ++overrides_;
       std::snprintf(detail, sizeof(detail), "request_id=%" PRIu64 " eta=%s", c.request_id, it->second.c_str());
-      event("override", detail, allocator_->override_value().value_or(-1.0), now);
+      events_.publish("override", detail, allocator_->override_value().value_or(-1.0), now);
     } catch (...) {
       ++commands_rejected_;
     }
   }
 
-  void event(const char* kind, const char* detail, double value, int64_t now) noexcept {
-    sa_msg_Event e{};
-    copy_string(e.kind, kind);
-    copy_string(e.detail, detail);
-    e.value = value;
-    events_.publish(e, now);
-  }
-
-  runtime::ComponentContext* ctx_ = nullptr;
   std::unique_ptr<AutonomyAllocator> allocator_;
   int64_t half_period_ns_ = 500'000;
   dds::Reader<sa_msg_ContactState> contact_in_;
   dds::Reader<sa_msg_SkillStatus> status_in_;
-  dds::Reader<sa_msg_Command> command_in_;
+  runtime::CommandDispatcher commands_;
   dds::Reader<sa_msg_EePose> leader_in_;
   dds::Writer<sa_msg_AutonomyLevel> level_out_;
-  dds::Writer<sa_msg_Event> events_;
+  runtime::EventWriter events_;
   sa_msg_ContactState contact_{};
   bool have_contact_ = false;
   int64_t contact_rx_ns_ = 0;

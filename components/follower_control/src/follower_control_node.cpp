@@ -5,11 +5,12 @@
 #include <algorithm>
 #include <cmath>
 
-#include "sa/common/key_values.hpp"
 #include "sa/common/time.hpp"
+#include "sa/dds/conversions.hpp"
 #include "sa/dds/topic_registry.hpp"
 #include "sa/follower_control/follower_controller.hpp"
 #include "sa/robot_interface/robot_interface.hpp"
+#include "sa/runtime/node_io.hpp"
 #include "sa/task/task.hpp"
 #include "sa/teleop/params.hpp"
 
@@ -21,7 +22,6 @@ using robot_interface::ArmState;
 class FollowerControlNode final : public runtime::Component {
  public:
   void configure(runtime::ComponentContext& ctx, Params& p) override {
-    ctx_ = &ctx;
     FollowerConfig c;
     c.mode = teleop::mode_from_string(p.get_string("mode", "bilateral", {"unilateral", "bilateral", "shared"}));
     c.k_q = p.get_vector<7>("k_q", c.k_q, 0.0);
@@ -72,7 +72,7 @@ class FollowerControlNode final : public runtime::Component {
     wrench_out_ = ctx.writer(dds::topics::follower_ee_wrench());
     feedback_out_ = ctx.writer(dds::topics::follower_feedback_torque());
     tdpa_out_ = ctx.writer(dds::topics::follower_tdpa());
-    events_ = ctx.writer(dds::topics::event());
+    events_ = runtime::EventWriter(ctx);
     ctx.log().info("mode {}, task {}, TDPA {}, link fault {}", teleop::to_string(c.mode), task.name,
                    c.tdpa.enabled ? "on" : "off", link_.config().active() ? "on" : "off");
   }
@@ -105,7 +105,7 @@ class FollowerControlNode final : public runtime::Component {
     }
     sa_msg_Wrench ff{};
     if (skill_in_.take_latest(ff) > 0) {
-      f_ff_ << ff.force[0], ff.force[1], ff.force[2], ff.torque[0], ff.torque[1], ff.torque[2];
+      f_ff_ = dds::from_wrench(ff);
       f_ff_ns_ = t.now_ns;
     }
     // Like the leader's setpoint, the skill's inputs go stale: a publisher that stops (or an
@@ -157,26 +157,14 @@ class FollowerControlNode final : public runtime::Component {
 
  private:
   void publish(int64_t now) noexcept {
-    sa_msg_JointState js{};
-    Eigen::Map<Vector7>(js.q) = state_.q;
-    Eigen::Map<Vector7>(js.dq) = state_.dq;
-    Eigen::Map<Vector7>(js.tau_ext) = state_.tau_ext;
+    sa_msg_JointState js = dds::to_joint_state(state_.q, state_.dq, state_.tau_ext);
     joint_out_.publish(js, now);
 
-    sa_msg_EePose pose{};
-    Eigen::Map<Eigen::Vector3d>(pose.position) = out_.O_T_EE.translation();
-    const Eigen::Quaterniond qn(out_.O_T_EE.linear());
-    pose.quaternion[0] = qn.x();
-    pose.quaternion[1] = qn.y();
-    pose.quaternion[2] = qn.z();
-    pose.quaternion[3] = qn.w();
-    Eigen::Map<Vector6>(pose.velocity) = out_.ee_velocity_O;
+    sa_msg_EePose pose = dds::to_ee_pose(out_.O_T_EE, out_.ee_velocity_O);
     Eigen::Map<Eigen::Matrix<double, 2, 2, Eigen::RowMajor>>(pose.tip_rot_stiffness) = out_.tip_rot_stiffness;
     pose_out_.publish(pose, now);
 
-    sa_msg_Wrench w{};
-    Eigen::Map<Eigen::Vector3d>(w.force) = state_.F_ext_K.head<3>();
-    Eigen::Map<Eigen::Vector3d>(w.torque) = state_.F_ext_K.tail<3>();
+    sa_msg_Wrench w = dds::to_wrench(state_.F_ext_K);
     wrench_out_.publish(w, now);
 
     sa_msg_FeedbackTorque fb{};
@@ -184,12 +172,9 @@ class FollowerControlNode final : public runtime::Component {
     Eigen::Map<Vector7>(fb.tdpa_E_in) = controller_->passivity().state().E_in;
     feedback_out_.publish(fb, now);
 
-    sa_msg_PassivityState ps{};
     const auto& s = controller_->passivity().state();
-    Eigen::Map<Vector7>(ps.energy) = s.W;
-    Eigen::Map<Vector7>(ps.alpha) = s.correction;
-    Eigen::Map<Vector7>(ps.dissipated) = s.dissipated;
-    ps.enabled = controller_->config().tdpa.enabled;
+    sa_msg_PassivityState ps =
+        dds::to_passivity_state(s.W, s.correction, s.dissipated, controller_->config().tdpa.enabled);
     tdpa_out_.publish(ps, now);
   }
 
@@ -199,15 +184,15 @@ class FollowerControlNode final : public runtime::Component {
       char detail[128];
       std::snprintf(detail, sizeof(detail), "reason=contact_force force_n=%.1f limit_n=%.1f",
                     state_.F_ext_K.head<3>().norm(), controller_->config().force_limit_n);
-      event("safety_stop", detail, state_.F_ext_K.head<3>().norm(), now);
+      events_.publish("safety_stop", detail, state_.F_ext_K.head<3>().norm(), now);
     } else if (after == FollowerState::holding && before != FollowerState::holding &&
                before != FollowerState::reflex_stop) {
-      event("stale_input", "topic=sa/leader/joint_state action=hold", 0.0, now);
+      events_.publish("stale_input", "topic=sa/leader/joint_state action=hold", 0.0, now);
     } else if (after == FollowerState::catching_up && before == FollowerState::holding) {
-      event("input_resumed", "topic=sa/leader/joint_state action=catch_up", 0.0, now);
+      events_.publish("input_resumed", "topic=sa/leader/joint_state action=catch_up", 0.0, now);
     } else if (after == FollowerState::braked && before != FollowerState::braked && before != FollowerState::waiting) {
       // Brakes closed under control: the arm stopped receiving our commands.
-      event("arm_braked", "topic=sa/follower/robot_state action=follow_measured_position", 0.0, now);
+      events_.publish("arm_braked", "topic=sa/follower/robot_state action=follow_measured_position", 0.0, now);
     }
     if (out_.input_rejected) {
       last_bound_ = "leader_rejected";
@@ -266,18 +251,9 @@ class FollowerControlNode final : public runtime::Component {
     if (event_sent_[k] && now - last_event_ns_[k] < kNsPerSec) return;
     event_sent_[k] = true;
     last_event_ns_[k] = now;
-    event(kind, detail, value, now);
+    events_.publish(kind, detail, value, now);
   }
 
-  void event(const char* kind, const char* detail, double value, int64_t now) noexcept {
-    sa_msg_Event e{};
-    copy_string(e.kind, kind);
-    copy_string(e.detail, detail);
-    e.value = value;
-    events_.publish(e, now);
-  }
-
-  runtime::ComponentContext* ctx_ = nullptr;
   std::unique_ptr<robot_model::RobotModel> model_;
   std::unique_ptr<FollowerController> controller_;
   std::unique_ptr<robot_interface::RobotInterface> robot_;
@@ -290,7 +266,7 @@ class FollowerControlNode final : public runtime::Component {
   dds::Writer<sa_msg_Wrench> wrench_out_;
   dds::Writer<sa_msg_FeedbackTorque> feedback_out_;
   dds::Writer<sa_msg_PassivityState> tdpa_out_;
-  dds::Writer<sa_msg_Event> events_;
+  runtime::EventWriter events_;
   ArmState state_;
   bool have_state_ = false;
   double eta_ = 0.0;

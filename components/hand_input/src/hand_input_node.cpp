@@ -6,6 +6,7 @@
 #include <Eigen/Cholesky>
 
 #include "sa/common/key_values.hpp"
+#include "sa/dds/conversions.hpp"
 #include "sa/dds/task_message.hpp"
 #include "sa/dds/topic_registry.hpp"
 #include "sa/hand_input/devices.hpp"
@@ -91,9 +92,7 @@ class HandInputNode final : public runtime::Component {
     const Eigen::Vector3d f_fb = w_fb.head<3>();
     if (device_) device_->set_feedback(f_fb.norm() / feedback_full_scale_);
 
-    sa_msg_Wrench w{};
-    Eigen::Map<Eigen::Vector3d>(w.force) = out_.wrench_O.head<3>();
-    Eigen::Map<Eigen::Vector3d>(w.torque) = out_.wrench_O.tail<3>();
+    sa_msg_Wrench w = dds::to_wrench(out_.wrench_O);
     wrench_out_.publish(w, tick.now_ns);
 
     sa_msg_HandInputState st{};

@@ -2,10 +2,11 @@
 
 #include <fmt/format.h>
 
-#include "sa/common/key_values.hpp"
+#include "sa/dds/conversions.hpp"
 #include "sa/dds/topic_registry.hpp"
 #include "sa/leader_control/leader_controller.hpp"
 #include "sa/robot_interface/robot_interface.hpp"
+#include "sa/runtime/node_io.hpp"
 #include "sa/task/task.hpp"
 #include "sa/teleop/params.hpp"
 
@@ -48,7 +49,7 @@ class LeaderControlNode final : public runtime::Component {
     joint_out_ = ctx.writer(dds::topics::leader_joint_state());
     pose_out_ = ctx.writer(dds::topics::leader_ee_pose());
     tdpa_out_ = ctx.writer(dds::topics::leader_tdpa());
-    events_ = ctx.writer(dds::topics::event());
+    events_ = runtime::EventWriter(ctx);
     ctx.log().info("mode {}, TDPA {}, fixture {}", teleop::to_string(c.mode), c.tdpa.enabled ? "on" : "off",
                    c.mode != teleop::Mode::shared ? "off"
                    : c.yaw_symmetry > 0       ? fmt::format("on (tilt, yaw to the nearest of {})", c.yaw_symmetry)
@@ -75,33 +76,24 @@ class LeaderControlNode final : public runtime::Component {
     controller_->step(in, out_);
     robot_->command_torques(out_.tau, t.now_ns);
 
-    sa_msg_JointState js{};
-    Eigen::Map<Vector7>(js.q) = state_.q;
-    Eigen::Map<Vector7>(js.dq) = state_.dq;
-    Eigen::Map<Vector7>(js.tau_ext) = state_.tau_ext;
-    Eigen::Map<Vector7>(js.tdpa_E_in) = controller_->passivity().state().E_in;
+    const auto& s = controller_->passivity().state();
+    sa_msg_JointState js = dds::to_joint_state(state_.q, state_.dq, state_.tau_ext);
+    Eigen::Map<Vector7>(js.tdpa_E_in) = s.E_in;
     joint_out_.publish(js, t.now_ns);
 
-    sa_msg_EePose pose{};
-    Eigen::Map<Eigen::Vector3d>(pose.position) = out_.O_T_EE.translation();
-    const Eigen::Quaterniond qn(out_.O_T_EE.linear());
-    pose.quaternion[0] = qn.x();
-    pose.quaternion[1] = qn.y();
-    pose.quaternion[2] = qn.z();
-    pose.quaternion[3] = qn.w();
-    Eigen::Map<Vector6>(pose.velocity) = out_.ee_velocity_O;
+    sa_msg_EePose pose = dds::to_ee_pose(out_.O_T_EE, out_.ee_velocity_O);
     pose_out_.publish(pose, t.now_ns);
 
-    sa_msg_PassivityState ps{};
-    const auto& s = controller_->passivity().state();
-    Eigen::Map<Vector7>(ps.energy) = s.W;
-    Eigen::Map<Vector7>(ps.alpha) = s.correction;
-    Eigen::Map<Vector7>(ps.dissipated) = s.dissipated;
-    ps.enabled = controller_->config().tdpa.enabled;
+    sa_msg_PassivityState ps =
+        dds::to_passivity_state(s.W, s.correction, s.dissipated, controller_->config().tdpa.enabled);
     tdpa_out_.publish(ps, t.now_ns);
 
-    if (was_fresh && !out_.feedback_fresh) event("feedback_lost", "topic=sa/follower/feedback_torque action=zero", t.now_ns);
-    if (!was_fresh && out_.feedback_fresh && seen_feedback_) event("feedback_resumed", "topic=sa/follower/feedback_torque", t.now_ns);
+    if (was_fresh && !out_.feedback_fresh) {
+      events_.publish("feedback_lost", "topic=sa/follower/feedback_torque action=zero", 0.0, t.now_ns);
+    }
+    if (!was_fresh && out_.feedback_fresh && seen_feedback_) {
+      events_.publish("feedback_resumed", "topic=sa/follower/feedback_torque", 0.0, t.now_ns);
+    }
     seen_feedback_ = seen_feedback_ || out_.feedback_fresh;
   }
 
@@ -118,13 +110,6 @@ class LeaderControlNode final : public runtime::Component {
   }
 
  private:
-  void event(const char* kind, const char* detail, int64_t now) noexcept {
-    sa_msg_Event e{};
-    copy_string(e.kind, kind);
-    copy_string(e.detail, detail);
-    events_.publish(e, now);
-  }
-
   std::unique_ptr<robot_model::RobotModel> model_;
   std::unique_ptr<LeaderController> controller_;
   std::unique_ptr<robot_interface::RobotInterface> robot_;
@@ -133,7 +118,7 @@ class LeaderControlNode final : public runtime::Component {
   dds::Writer<sa_msg_JointState> joint_out_;
   dds::Writer<sa_msg_EePose> pose_out_;
   dds::Writer<sa_msg_PassivityState> tdpa_out_;
-  dds::Writer<sa_msg_Event> events_;
+  runtime::EventWriter events_;
   robot_interface::ArmState state_;
   bool have_state_ = false;
   bool seen_feedback_ = false;

@@ -13,6 +13,7 @@
 
 #include "sa/common/key_values.hpp"
 #include "sa/dds/topic_registry.hpp"
+#include "sa/runtime/node_io.hpp"
 #include "sa/skill_library/builtin_skills.hpp"
 #include "sa/skill_library/skill_library.hpp"
 
@@ -89,7 +90,7 @@ class SkillLibraryNode final : public runtime::Component {
     command_in_ = ctx.reader(dds::topics::skill_command());
     wrench_out_ = ctx.writer(dds::topics::skill_wrench());
     status_out_ = ctx.writer(dds::topics::skill_status());
-    events_ = ctx.writer(dds::topics::event());
+    events_ = runtime::EventWriter(ctx);
 
     // Status buffers owned here (_release = false): publishing allocates nothing.
     status_.params._buffer = status_params_.data();
@@ -107,7 +108,7 @@ class SkillLibraryNode final : public runtime::Component {
   void activate() override {
     const int64_t now = ctx_->clock().now_ns();
     publish_status(now);
-    for (const auto& e : plugin_errors_) event("plugin_error", e.c_str(), 0.0, now);
+    for (const auto& e : plugin_errors_) events_.publish("plugin_error", e.c_str(), 0.0, now);
     eta_ = 0.0;
     runner_->set_active(always_active_, now);
   }
@@ -233,7 +234,7 @@ class SkillLibraryNode final : public runtime::Component {
       ++rejected_;
       std::snprintf(detail, sizeof(detail), "request_id=%" PRIu64 " skill=%.*s running=%s reason=%s", c.request_id,
                     static_cast<int>(skill.size()), skill.data(), runner_->running().name.c_str(), why.c_str());
-      event("skill_rejected", detail, 0.0, now);
+      events_.publish("skill_rejected", detail, 0.0, now);
       return false;
     }
     ++accepted_;
@@ -249,7 +250,7 @@ class SkillLibraryNode final : public runtime::Component {
       n += std::snprintf(detail + n, sizeof(detail) - static_cast<size_t>(n), "%s%.*s:%.17g",
                          &a == assignments_.data() ? "" : ",", static_cast<int>(a.key.size()), a.key.data(), a.value);
     }
-    event("skill_switch", detail, switches ? 1.0 : 0.0, now + period_ns_);
+    events_.publish("skill_switch", detail, switches ? 1.0 : 0.0, now + period_ns_);
     return true;
   }
 
@@ -271,14 +272,6 @@ class SkillLibraryNode final : public runtime::Component {
     status_out_.publish(status_, stamp);
   }
 
-  void event(const char* kind, const char* detail, double value, int64_t stamp) noexcept {
-    sa_msg_Event e{};
-    copy_string(e.kind, kind);
-    copy_string(e.detail, detail);
-    e.value = value;
-    events_.publish(e, stamp);
-  }
-
   runtime::ComponentContext* ctx_ = nullptr;
   SkillCatalog catalog_;
   std::unique_ptr<SkillRunner> runner_;
@@ -297,7 +290,7 @@ class SkillLibraryNode final : public runtime::Component {
   dds::Reader<sa_msg_TaskDescription> task_in_;
   dds::Writer<sa_msg_Wrench> wrench_out_;
   dds::Writer<sa_msg_SkillStatus> status_out_;
-  dds::Writer<sa_msg_Event> events_;
+  runtime::EventWriter events_;
   sa_msg_SkillStatus status_{};
   std::array<sa_msg_Parameter, kMaxParams> status_params_{};
   std::array<char[32], kMaxSkills> status_available_{};

@@ -1,15 +1,15 @@
 #include "sa/state_understanding/state_understanding_node.hpp"
 
-#include <cinttypes>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <memory>
 #include <string>
 
-#include "sa/common/key_values.hpp"
+#include "sa/dds/conversions.hpp"
 #include "sa/dds/task_message.hpp"
 #include "sa/dds/topic_registry.hpp"
+#include "sa/runtime/node_io.hpp"
 #include "sa/task/task.hpp"
 #include "sa/state_understanding/contact_estimator.hpp"
 
@@ -30,15 +30,9 @@ bool same_task(const sa_msg_TaskDescription& a, const sa_msg_TaskDescription& b)
          eq(a.peg_chamfer, b.peg_chamfer, 2);
 }
 
-bool targets_me(const sa_msg_Command& c, const runtime::ComponentContext& ctx) {
-  const std::string_view target(c.target, strnlen(c.target, sizeof(c.target)));
-  return target == "*" || target == ctx.name() || target == ctx.type();
-}
-
 class StateUnderstandingNode final : public runtime::Component {
  public:
   void configure(runtime::ComponentContext& ctx, Params& p) override {
-    ctx_ = &ctx;
     EstimatorConfig c;
     c.force_cutoff_hz = p.get("force_cutoff_hz", c.force_cutoff_hz, 0.0, 500.0);
     c.contact_on = p.get("contact_force_on", c.contact_on, 0.01, 100.0);
@@ -72,9 +66,10 @@ class StateUnderstandingNode final : public runtime::Component {
     wrench_in_ = ctx.reader(dds::topics::follower_ee_wrench());
     task_in_ = ctx.reader(dds::topics::task());
     event_in_ = ctx.reader(dds::topics::event());
-    command_in_ = ctx.reader(dds::topics::command());
+    commands_ = runtime::CommandDispatcher(ctx);
+    commands_.on("reset", [this](const sa_msg_Command&, int64_t now) { reset_trial(now); });
     state_out_ = ctx.writer(dds::topics::contact_state());
-    events_ = ctx.writer(dds::topics::event());
+    events_ = runtime::EventWriter(ctx);
     ctx.log().info("task {}", task_source_.empty() ? "from sa/task (waiting)" : task_source_);
   }
 
@@ -92,23 +87,21 @@ class StateUnderstandingNode final : public runtime::Component {
     event_in_.take_each([&](const sa_msg_Event& e, const dds_sample_info_t&) {
       if (std::strncmp(e.kind, "trial_start", sizeof(e.kind)) == 0) reset_trial(now);
     });
-    command_in_.take_each([&](const sa_msg_Command& c, const dds_sample_info_t&) {
-      if (targets_me(c, *ctx_) && std::strncmp(c.verb, "reset", sizeof(c.verb)) == 0) reset_trial(now);
-    });
+    commands_.poll(now);
 
     sa_msg_EePose pose{};
     if (pose_in_.take_latest(pose) > 0) {
       have_pose_ = true;
       pose_rx_ns_ = now;
-      in_.p_O = Eigen::Vector3d(pose.position[0], pose.position[1], pose.position[2]);
-      in_.q_O = Eigen::Quaterniond(pose.quaternion[3], pose.quaternion[0], pose.quaternion[1], pose.quaternion[2]);
-      in_.velocity_O = Eigen::Map<const Vector6>(pose.velocity);
+      in_.p_O = dds::position(pose);
+      in_.q_O = dds::orientation(pose);
+      in_.velocity_O = dds::velocity(pose);
     }
     sa_msg_Wrench w{};
     if (wrench_in_.take_latest(w) > 0) {
       have_wrench_ = true;
       wrench_rx_ns_ = now;
-      in_.f_ext << w.force[0], w.force[1], w.force[2], w.torque[0], w.torque[1], w.torque[2];
+      in_.f_ext = dds::from_wrench(w);
     }
     if (!have_pose_ || !have_wrench_) return;  // nothing to estimate from yet
     if (now - pose_rx_ns_ > stale_timeout_ns_ || now - wrench_rx_ns_ > stale_timeout_ns_) {
@@ -138,12 +131,12 @@ class StateUnderstandingNode final : public runtime::Component {
                     "from=%s to=%s lateral_force_n=%.3f axial_force_n=%.3f depth_mm=%.3f lateral_offset_mm=%.3f",
                     to_string(est_.previous_phase), to_string(est_.phase), est_.lateral_force, est_.axial_force,
                     1e3 * est_.depth, 1e3 * est_.lateral_offset);
-      event("phase", detail, static_cast<double>(static_cast<int>(est_.phase)), now);
+      events_.publish("phase", detail, static_cast<double>(static_cast<int>(est_.phase)), now);
     }
     if (est_.first_contact_now) {
       std::snprintf(detail, sizeof(detail), "phase=%s lateral_force_n=%.3f depth_mm=%.3f lateral_offset_mm=%.3f",
                     to_string(est_.phase), est_.lateral_force, 1e3 * est_.depth, 1e3 * est_.lateral_offset);
-      event("first_contact", detail, ns_to_s(now), now);
+      events_.publish("first_contact", detail, ns_to_s(now), now);
     }
   }
 
@@ -169,7 +162,7 @@ class StateUnderstandingNode final : public runtime::Component {
       ++invalid_tasks_;
       char detail[128];
       std::snprintf(detail, sizeof(detail), "topic=sa/task task=%.15s reason=invalid_geometry", t.name);
-      event("input_rejected", detail, 0.0, now);
+      events_.publish("input_rejected", detail, 0.0, now);
       return;
     }
     estimator_->set_task(g);
@@ -181,15 +174,6 @@ class StateUnderstandingNode final : public runtime::Component {
     ++trial_resets_;
   }
 
-  void event(const char* kind, const char* detail, double value, int64_t now) noexcept {
-    sa_msg_Event e{};
-    copy_string(e.kind, kind);
-    copy_string(e.detail, detail);
-    e.value = value;
-    events_.publish(e, now);
-  }
-
-  runtime::ComponentContext* ctx_ = nullptr;
   std::unique_ptr<ContactEstimator> estimator_;
   std::string task_source_;
   int64_t stale_timeout_ns_ = 50'000'000;
@@ -197,9 +181,9 @@ class StateUnderstandingNode final : public runtime::Component {
   dds::Reader<sa_msg_Wrench> wrench_in_;
   dds::Reader<sa_msg_TaskDescription> task_in_;
   dds::Reader<sa_msg_Event> event_in_;
-  dds::Reader<sa_msg_Command> command_in_;
+  runtime::CommandDispatcher commands_;
   dds::Writer<sa_msg_ContactState> state_out_;
-  dds::Writer<sa_msg_Event> events_;
+  runtime::EventWriter events_;
   sa_msg_TaskDescription last_task_{};
   bool have_task_msg_ = false;
   EstimatorInput in_;

@@ -3,11 +3,11 @@
 #include <cmath>
 #include <cstdio>
 
-#include "sa/common/key_values.hpp"
 #include "sa/common/time.hpp"
 #include "sa/dds/task_message.hpp"
 #include "sa/dds/topic_registry.hpp"
 #include "sa/follower_sim/start_pose.hpp"
+#include "sa/runtime/node_io.hpp"
 #include "sa/sim/arm_limits.hpp"
 #include "sa/sim/brakes.hpp"
 #include "sa/sim/follower_scene.hpp"
@@ -69,7 +69,7 @@ class FollowerSimNode final : public runtime::Component {
     state_out_ = ctx.writer(dds::topics::follower_robot_state());
     truth_out_ = ctx.writer(dds::topics::ground_truth());
     task_out_ = ctx.writer(dds::topics::task());
-    events_ = ctx.writer(dds::topics::event());
+    events_ = runtime::EventWriter(ctx);
     sa_msg_TaskDescription t{};
     dds::to_message(task, t);
     task_out_.publish(t, ctx.clock().now_ns());
@@ -186,16 +186,10 @@ class FollowerSimNode final : public runtime::Component {
     if (event_sent_[k] && now - last_event_ns_[k] < kNsPerSec) return;
     event_sent_[k] = true;
     last_event_ns_[k] = now;
-    sa_msg_Event e{};
-    copy_string(e.kind, kind);
-    copy_string(e.detail, detail);
-    e.value = value;
-    events_.publish(e, now);
+    events_.publish(kind, detail, value, now);
   }
 
   void report_reflex(sim::Reflex r, int64_t now) noexcept {
-    sa_msg_Event e{};
-    copy_string(e.kind, "arm_reflex");
     char d[160];
     std::snprintf(d, sizeof(d), "reason=%s joint=%d value=%.4f limit=%.4f action=brakes_closed recovery_ms=%.0f",
                   sim::to_string(r).data(), limits_->last_joint() + 1, limits_->last_value(),
@@ -203,9 +197,7 @@ class FollowerSimNode final : public runtime::Component {
                   : limits_->last_value() > 0   ? limits_->limits().q_max[limits_->last_joint()]
                                                 : limits_->limits().q_min[limits_->last_joint()],
                   1e3 * recovery_s_);
-    copy_string(e.detail, d);
-    e.value = limits_->last_value();
-    events_.publish(e, now);
+    events_.publish("arm_reflex", d, limits_->last_value(), now);
   }
 
   std::unique_ptr<sim::Brakes> brakes_;
@@ -213,7 +205,7 @@ class FollowerSimNode final : public runtime::Component {
   double recovery_s_ = 1.0;
   int64_t last_event_ns_[2] = {};
   bool event_sent_[2] = {};
-  dds::Writer<sa_msg_Event> events_;
+  runtime::EventWriter events_;
   bool braked_ = true;
   uint64_t ticks_ = 0, rejected_ = 0;
   dds::Reader<sa_msg_JointTorque> command_in_;

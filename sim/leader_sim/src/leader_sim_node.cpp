@@ -1,12 +1,13 @@
 #include <cmath>
 #include <cstdio>
 
-#include "sa/common/key_values.hpp"
+#include "sa/dds/conversions.hpp"
 #include "sa/dds/topic_registry.hpp"
 #include "sa/follower_sim/start_pose.hpp"
 #include "sa/leader_sim/leader_arm_scene.hpp"
 #include "sa/leader_sim/leader_sim_node.hpp"
 #include "sa/robot_model/robot_model.hpp"
+#include "sa/runtime/node_io.hpp"
 #include "sa/sim/arm_limits.hpp"
 #include "sa/sim/brakes.hpp"
 #include "sa/sim/sensing.hpp"
@@ -50,7 +51,7 @@ class LeaderSimNode final : public runtime::Component {
     command_in_ = ctx.reader(dds::topics::leader_torque_command());
     hand_in_ = ctx.reader(dds::topics::leader_hand_wrench());
     state_out_ = ctx.writer(dds::topics::leader_robot_state());
-    events_ = ctx.writer(dds::topics::event());
+    events_ = runtime::EventWriter(ctx);
   }
 
   runtime::TickStage tick_stage() const override { return runtime::TickStage::sensing; }
@@ -67,8 +68,7 @@ class LeaderSimNode final : public runtime::Component {
     }
     sa_msg_Wrench w{};
     if (hand_in_.take_latest(w) > 0) {
-      Vector6 h;
-      h << w.force[0], w.force[1], w.force[2], w.torque[0], w.torque[1], w.torque[2];
+      const Vector6 h = dds::from_wrench(w);
       if (h.allFinite()) hand_ = h;
     }
     Vector7 q, dq;
@@ -88,14 +88,10 @@ class LeaderSimNode final : public runtime::Component {
         q_brake_ = q_hold;
         scene_->set_q(q_brake_);
         braked_ = true;
-        sa_msg_Event e{};
-        copy_string(e.kind, "arm_reflex");
         char d[160];
         std::snprintf(d, sizeof(d), "reason=%s joint=%d value=%.4f action=brakes_closed", sim::to_string(r).data(),
                       limits_->last_joint() + 1, limits_->last_value());
-        copy_string(e.detail, d);
-        e.value = limits_->last_value();
-        events_.publish(e, t.now_ns);
+        events_.publish("arm_reflex", d, limits_->last_value(), t.now_ns);
       }
     } else {
       scene_->set_q(brakes_->ever_commanded() ? q_brake_ : q0_);  // see sa/sim/brakes.hpp
@@ -136,7 +132,7 @@ class LeaderSimNode final : public runtime::Component {
   std::unique_ptr<sim::Brakes> brakes_;
   std::unique_ptr<sim::ArmLimits> limits_;
   bool braked_ = true;
-  dds::Writer<sa_msg_Event> events_;
+  runtime::EventWriter events_;
   dds::Reader<sa_msg_JointTorque> command_in_;
   dds::Reader<sa_msg_Wrench> hand_in_;
   dds::Writer<sa_msg_RobotState> state_out_;

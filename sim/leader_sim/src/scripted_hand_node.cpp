@@ -1,3 +1,4 @@
+#include "sa/dds/conversions.hpp"
 #include "sa/dds/topic_registry.hpp"
 #include "sa/leader_sim/scripted_hand.hpp"
 #include "sa/robot_model/robot_model.hpp"
@@ -37,11 +38,7 @@ class ScriptedHandNode final : public runtime::Component {
     const robot_model::Vector6 v = data_.J_O * dq_;
     const robot_model::Vector6 w = time < 0 ? robot_model::Vector6::Zero()
                                             : hand_->wrench(time, data_.O_T[robot_model::kDof + 1], v);
-    sa_msg_Wrench out{};
-    for (int i = 0; i < 3; ++i) {
-      out.force[i] = w[i];
-      out.torque[i] = w[3 + i];
-    }
+    sa_msg_Wrench out = dds::to_wrench(w);
     wrench_out_.publish(out, t.now_ns);
   }
 
