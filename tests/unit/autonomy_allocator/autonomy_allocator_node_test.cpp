@@ -8,39 +8,27 @@
 #include "sa/autonomy_allocator/autonomy_allocator_node.hpp"
 #include "sa/runtime/process_host.hpp"
 #include "sa/runtime/registry.hpp"
-#include "sa/test/support.hpp"
+#include "sa/test/node_rig.hpp"
 
 namespace {
 
 using namespace sa::runtime;
 
+using sa::test::lockstep_qos;
+
 DeploymentSpec spec(const std::string& params = "") {
   sa::autonomy_allocator::register_components(ComponentRegistry::instance());
-  return parse_deployment("name: t\nexecutor: lockstep\ndomain: " + std::to_string(sa::test::unique_domain()) +
-                              "\nprocesses:\n  - name: p\n    components:\n"
-                              "      - {type: autonomy_allocator, name: alloc, params: {" +
-                              params + "}}\n",
-                          "t.yaml");
+  return sa::test::single_component_spec("autonomy_allocator", "alloc", params);
 }
 
-HostOptions options() {
-  HostOptions o;
-  o.install_signal_handlers = false;
-  return o;
-}
-
-sa::dds::QosOptions lockstep() {
-  sa::dds::QosOptions o;
-  o.disable_deadline = true;
-  return o;
-}
+HostOptions options() { return sa::test::test_host_options(); }
 
 struct Probe {
   explicit Probe(ProcessHost& h)
-      : contact(h.participant(), sa::dds::topics::contact_state(), lockstep()),
-        command(h.participant(), sa::dds::topics::command(), lockstep()),
-        level(h.participant(), sa::dds::topics::autonomy_level(), lockstep()),
-        events(h.participant(), sa::dds::topics::event(), lockstep()) {}
+      : contact(h.participant(), sa::dds::topics::contact_state(), lockstep_qos()),
+        command(h.participant(), sa::dds::topics::command(), lockstep_qos()),
+        level(h.participant(), sa::dds::topics::autonomy_level(), lockstep_qos()),
+        events(h.participant(), sa::dds::topics::event(), lockstep_qos()) {}
 
   // n ticks with lateral force F published before each; returns the last level.
   sa_msg_AutonomyLevel run(ProcessHost& h, int n, double F, bool publish = true) {
@@ -59,18 +47,9 @@ struct Probe {
     return l;
   }
   void send(const std::string& target, const std::string& verb, const std::string& args, uint64_t id) {
-    sa_msg_Command c{};
-    sa::copy_string(c.target, target);
-    sa::copy_string(c.verb, verb);
-    sa::copy_string(c.args, args);
-    c.request_id = id;
-    ASSERT_TRUE(command.publish(c, 0));
+    ASSERT_TRUE(sa::test::send_command(command, target, verb, args, id));
   }
-  std::vector<std::pair<std::string, std::string>> take_events() {
-    std::vector<std::pair<std::string, std::string>> out;
-    events.take_each([&](const sa_msg_Event& e, const dds_sample_info_t&) { out.emplace_back(e.kind, e.detail); });
-    return out;
-  }
+  std::vector<std::pair<std::string, std::string>> take_events() { return sa::test::take_events(events); }
 
   sa::dds::Writer<sa_msg_ContactState> contact;
   sa::dds::Writer<sa_msg_Command> command;

@@ -18,6 +18,7 @@
 #include "sa/skill_library/builtin_skills.hpp"
 #include "sa/skill_library/skill_library.hpp"
 #include "sa/skill_library/skill_library_node.hpp"
+#include "sa/test/node_rig.hpp"
 #include "sa/test/support.hpp"
 
 namespace {
@@ -36,11 +37,7 @@ DeploymentSpec spec(const std::string& components) {
                           "t.yaml");
 }
 
-HostOptions options() {
-  HostOptions o;
-  o.install_signal_handlers = false;
-  return o;
-}
+HostOptions options() { return sa::test::test_host_options(); }
 
 struct EventRecord {
   std::string kind, detail;
@@ -49,12 +46,7 @@ struct EventRecord {
 
 // Test-side endpoints on the host's participant.
 struct Probe {
-  // Lockstep runs have no wall-clock deadlines; endpoints here must not ask for one.
-  static sa::dds::QosOptions lockstep() {
-    sa::dds::QosOptions o;
-    o.disable_deadline = true;
-    return o;
-  }
+  static sa::dds::QosOptions lockstep() { return sa::test::lockstep_qos(); }
   explicit Probe(ProcessHost& host)
       : wrench(host.participant(), sa::dds::topics::skill_wrench(), lockstep()),
         status(host.participant(), sa::dds::topics::skill_status(), lockstep()),

@@ -9,42 +9,30 @@
 #include "sa/runtime/registry.hpp"
 #include "sa/task/task.hpp"
 #include "sa/state_understanding/state_understanding_node.hpp"
-#include "sa/test/support.hpp"
+#include "sa/test/node_rig.hpp"
 
 namespace {
 
 using namespace sa::runtime;
 
+using sa::test::lockstep_qos;
+
 DeploymentSpec spec(const std::string& params = "") {
   sa::state_understanding::register_components(ComponentRegistry::instance());
-  return parse_deployment("name: t\nexecutor: lockstep\ndomain: " + std::to_string(sa::test::unique_domain()) +
-                              "\nprocesses:\n  - name: p\n    components:\n"
-                              "      - {type: state_understanding, name: su, params: {" +
-                              params + "}}\n",
-                          "t.yaml");
+  return sa::test::single_component_spec("state_understanding", "su", params);
 }
 
-HostOptions options() {
-  HostOptions o;
-  o.install_signal_handlers = false;
-  return o;
-}
-
-sa::dds::QosOptions lockstep() {
-  sa::dds::QosOptions o;
-  o.disable_deadline = true;
-  return o;
-}
+HostOptions options() { return sa::test::test_host_options(); }
 
 struct Probe {
   explicit Probe(ProcessHost& h)
-      : pose(h.participant(), sa::dds::topics::follower_ee_pose(), lockstep()),
-        wrench(h.participant(), sa::dds::topics::follower_ee_wrench(), lockstep()),
-        task(h.participant(), sa::dds::topics::task(), lockstep()),
-        event_out(h.participant(), sa::dds::topics::event(), lockstep()),
-        command(h.participant(), sa::dds::topics::command(), lockstep()),
-        state(h.participant(), sa::dds::topics::contact_state(), lockstep()),
-        events(h.participant(), sa::dds::topics::event(), lockstep()) {}
+      : pose(h.participant(), sa::dds::topics::follower_ee_pose(), lockstep_qos()),
+        wrench(h.participant(), sa::dds::topics::follower_ee_wrench(), lockstep_qos()),
+        task(h.participant(), sa::dds::topics::task(), lockstep_qos()),
+        event_out(h.participant(), sa::dds::topics::event(), lockstep_qos()),
+        command(h.participant(), sa::dds::topics::command(), lockstep_qos()),
+        state(h.participant(), sa::dds::topics::contact_state(), lockstep_qos()),
+        events(h.participant(), sa::dds::topics::event(), lockstep_qos()) {}
 
   // Peg pointing down, tip `height` above the plane of the mouth at lateral offset dx (m).
   void publish_pose(double dx, double height) {
@@ -84,11 +72,7 @@ struct Probe {
     });
     return n;
   }
-  std::vector<std::pair<std::string, std::string>> take_events() {
-    std::vector<std::pair<std::string, std::string>> out;
-    events.take_each([&](const sa_msg_Event& e, const dds_sample_info_t&) { out.emplace_back(e.kind, e.detail); });
-    return out;
-  }
+  std::vector<std::pair<std::string, std::string>> take_events() { return sa::test::take_events(events); }
 
   Eigen::Vector3d hole{0.5, 0.0, 0.1};  // mouth centre in O (the published task's)
   sa::dds::Writer<sa_msg_EePose> pose;
@@ -156,10 +140,7 @@ TEST(StateUnderstandingNode, PublishesEveryTickAndReportsPhaseAndFirstContact) {
   // So does a reset command addressed to the component.
   hold(host, probe, 50, 0.002, 0.0, 4.0, 3.0, -6.0, s);
   ASSERT_TRUE(s.first_contact);
-  sa_msg_Command c{};
-  sa::copy_string(c.target, "su");
-  sa::copy_string(c.verb, "reset");
-  probe.command.publish(c, 0);
+  ASSERT_TRUE(sa::test::send_command(probe.command, "su", "reset"));
   hold(host, probe, 1, 0.03, 0.02, 0, 0, 0, s);
   EXPECT_FALSE(s.first_contact);
 }
