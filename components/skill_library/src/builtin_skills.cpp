@@ -10,6 +10,12 @@ namespace {
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
+// The wiggle's parameter names per axis (x, y, z, rx, ry, rz): the descriptor declares them,
+// set_params reads them back by name.
+constexpr const char* kWiggleAmplitude[6] = {"a_x", "a_y", "a_z", "angle_rx", "angle_ry", "a_rz"};
+constexpr const char* kWiggleFrequency[6] = {"f_x", "f_y", "f_z", "f_rx", "f_ry", "f_rz"};
+constexpr const char* kWigglePhase[6] = {"phi_x", "phi_y", "phi_z", "phi_rx", "phi_ry", "phi_rz"};
+
 }  // namespace
 
 // ---------------------------------------------------------------------------- wiggle
@@ -25,24 +31,24 @@ SkillDescriptor Wiggle::descriptor() {
   // their 12 Nm limit at the default lever arms); angles up to 5 deg.
   for (int j = 0; j < 6; ++j) {
     if (j == kRx || j == kRy) {
-      d.params.push_back({std::string("angle_") + kAxisNames[j], -1.0, -1.0, 5.0, "deg",
+      d.params.push_back({kWiggleAmplitude[j], -1.0, -1.0, 5.0, "deg",
                           std::string("rocking amplitude about EE ") + kAxisNames[j - 3] +
                               " (-1: from the task's clearance)"});
     } else if (j == kRz) {
-      d.params.push_back({"a_rz", 0.0, 0.0, 5.0, "Nm", "torque amplitude about EE z"});
+      d.params.push_back({kWiggleAmplitude[j], 0.0, 0.0, 5.0, "Nm", "torque amplitude about EE z"});
     } else {
-      d.params.push_back({std::string("a_") + kAxisNames[j], 0.0, 0.0, 30.0, "N",
+      d.params.push_back({kWiggleAmplitude[j], 0.0, 0.0, 30.0, "N",
                           std::string("force amplitude along EE ") + kAxisNames[j]});
     }
   }
   for (int j = 0; j < 6; ++j) {
     const double f = j == kRx ? 1.5 : (j == kRy ? 2.0 : 1.0);
-    d.params.push_back({std::string("f_") + kAxisNames[j], f, 0.0, 20.0, "Hz",
+    d.params.push_back({kWiggleFrequency[j], f, 0.0, 20.0, "Hz",
                         std::string("frequency on ") + kAxisNames[j]});
   }
   for (int j = 0; j < 6; ++j) {
     const double phi = j == kRy ? std::numbers::pi / 2.0 : 0.0;
-    d.params.push_back({std::string("phi_") + kAxisNames[j], phi, -kTwoPi, kTwoPi, "rad",
+    d.params.push_back({kWigglePhase[j], phi, -kTwoPi, kTwoPi, "rad",
                         std::string("phase on ") + kAxisNames[j]});
   }
   d.make = [] { return std::make_unique<Wiggle>(); };
@@ -50,7 +56,7 @@ SkillDescriptor Wiggle::descriptor() {
 }
 
 std::string Wiggle::check(const ParamView& p) const {
-  for (const char* name : {"angle_rx", "angle_ry"}) {
+  for (const char* name : {kWiggleAmplitude[kRx], kWiggleAmplitude[kRy]}) {
     const double a = p.get(name);
     if (a < 0.0 && a != -1.0) {
       char buf[128];
@@ -63,9 +69,9 @@ std::string Wiggle::check(const ParamView& p) const {
 
 void Wiggle::set_params(const ParamView& p) noexcept {
   for (size_t j = 0; j < 6; ++j) {
-    a_[j] = p[j];
-    f_[j] = p[6 + j];
-    phi_[j] = p[12 + j];
+    a_[j] = p.get(kWiggleAmplitude[j]);
+    f_[j] = p.get(kWiggleFrequency[j]);
+    phi_[j] = p.get(kWigglePhase[j]);
   }
 }
 
