@@ -1,5 +1,3 @@
-#include <cmath>
-
 #include "sa/dds/topic_registry.hpp"
 #include "sa/robot_interface/robot_interface.hpp"
 #include "sa/runtime/component.hpp"
@@ -9,13 +7,6 @@ namespace sa::robot_interface {
 std::string_view to_string(Side s) { return s == Side::leader ? "leader" : "follower"; }
 
 namespace {
-
-bool finite(const double* v, int n) {
-  for (int i = 0; i < n; ++i) {
-    if (!std::isfinite(v[i])) return false;
-  }
-  return true;
-}
 
 class SimulatedArm final : public RobotInterface {
  public:
@@ -29,7 +20,8 @@ class SimulatedArm final : public RobotInterface {
     sa_msg_RobotState s{};
     if (state_.take_latest(s) == 0) return false;
     // A state with NaN/Inf never reaches a controller.
-    if (!finite(s.q, 7) || !finite(s.dq, 7) || !finite(s.tau_ext, 7) || !finite(s.F_ext_K, 6)) {
+    if (!Eigen::Map<const Vector7>(s.q).allFinite() || !Eigen::Map<const Vector7>(s.dq).allFinite() ||
+        !Eigen::Map<const Vector7>(s.tau_ext).allFinite() || !Eigen::Map<const Vector6>(s.F_ext_K).allFinite()) {
       ++rejected_;
       return false;
     }

@@ -124,7 +124,6 @@ class FollowerController {
   void reset() noexcept;
   // Times the contact push bound scaled the setpoint back (a jam's stored energy bounded).
   uint64_t lead_bounds() const { return lead_bounds_; }
-  void set_config(const FollowerConfig& c) { config_ = c; }
   const FollowerConfig& config() const { return config_; }
   const teleop::FollowerPassivity& passivity() const { return tdpa_; }
   const GuardCounts& guard_counts() const { return guard_.counts(); }
