@@ -26,7 +26,13 @@ class LeaderControlNode final : public runtime::Component {
     c.yaw_symmetry = p.get_bool("yaw_fixture", true) ? task.peg_profile().rotational_symmetry() : 0;
     c.k_yaw = p.get("k_yaw", c.k_yaw, 0.0, 1e3);
     c.d_yaw = p.get("d_yaw", c.d_yaw, 0.0, 1e2);
-    c.k_c = p.get_vector<6>("k_c", c.k_c, 0.0, 1e5);
+    // k_c (6 entries) was this gain before: its translational entries multiplied a position
+    // error that is always zero. Refused with the fix rather than half-read.
+    if (p.has("k_c")) {
+      throw ConfigError(p.where("k_c") + ": " + p.source() +
+                        ": k_c is replaced by k_rot: [rx, ry, rz] Nm/rad (the fixture has no position stiffness)");
+    }
+    c.k_rot = p.get_vector<3>("k_rot", c.k_rot, 0.0, 1e5);
     c.d_c = p.get_vector<6>("d_c", c.d_c, 0.0, 1e4);
     c.lambda1 = p.get_vector<6>("lambda1", c.lambda1, 0.0, 1.0);
     c.feedback_timeout_s = 1e-3 * p.get("feedback_timeout_ms", 1e3 * c.feedback_timeout_s, 1.0, 10000.0);

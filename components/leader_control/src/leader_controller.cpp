@@ -10,8 +10,9 @@ namespace sa::leader_control {
 
 void LeaderConfig::validate() const {
   if (!(assembly_axis.norm() > 1e-9)) throw ConfigError("assembly_axis must be a non-zero vector");
+  if (!(k_rot.minCoeff() >= 0)) throw ConfigError("k_rot entries must be >= 0");
   for (int i = 0; i < 6; ++i) {
-    if (k_c[i] < 0 || d_c[i] < 0) throw ConfigError("k_c and d_c entries must be >= 0");
+    if (d_c[i] < 0) throw ConfigError("d_c entries must be >= 0");
     if (lambda1[i] < 0 || lambda1[i] > 1) throw ConfigError("lambda1 entries must be in [0, 1]");
   }
   if (!(feedback_timeout_s > 0)) throw ConfigError("feedback_timeout_s must be > 0");
@@ -122,16 +123,16 @@ void LeaderController::step(const LeaderInput& in, LeaderOutput& out) noexcept {
 
   out.fixture_wrench_O.setZero();
   if (config_.mode == teleop::Mode::shared) {
-    // Pose error: position target = current position; orientation = minimal rotation onto the axis.
-    Vector6 e;
-    e.head<3>().setZero();
-    e.tail<3>() = minimal_rotation_error(z_l, config_.assembly_axis);
-    // Gains and selection act in the assembly frame A (z_A = assembly axis).
+    // Orientation error: the minimal rotation onto the axis (the position target is the
+    // current position: no position error). Gains and selection act in the assembly frame A
+    // (z_A = assembly axis).
     const Eigen::Matrix3d R_AO = R_OA_.transpose();
-    Vector6 e_A, v_A;
-    e_A << R_AO * e.head<3>(), R_AO * e.tail<3>();
+    const Eigen::Vector3d e_rot_A = R_AO * minimal_rotation_error(z_l, config_.assembly_axis);
+    Vector6 v_A;
     v_A << R_AO * out.ee_velocity_O.head<3>(), R_AO * out.ee_velocity_O.tail<3>();
-    Vector6 w_A = config_.lambda1.cwiseProduct(config_.k_c.cwiseProduct(e_A) - config_.d_c.cwiseProduct(v_A));
+    Vector6 w_A = -config_.d_c.cwiseProduct(v_A);
+    w_A.tail<3>() += config_.k_rot.cwiseProduct(e_rot_A);
+    w_A = config_.lambda1.cwiseProduct(w_A);
     if (config_.yaw_symmetry > 0) {
       out.yaw_error_rad = symmetric_yaw_error(out.O_T_EE.linear(), config_.assembly_axis, config_.yaw_reference,
                                               config_.yaw_symmetry);

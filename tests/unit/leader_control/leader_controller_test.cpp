@@ -91,11 +91,11 @@ TEST(LeaderController, FixtureTorqueIsTheJacobianTransposeOfTheSelectedRotationa
   // A few periods: the torque rate limit (1 Nm per ms) spreads the first jump.
   for (int i = 0; i < 5; ++i) c.step(in, out);
   // Hand computation: vertical axis, so A = O up to a rotation about z; the error is
-  // theta a_r, horizontal; k_c = 10 Nm/rad on rx, ry; nothing else.
+  // theta a_r, horizontal; k_rot = 10 Nm/rad on rx, ry; nothing else.
   const Eigen::Vector3d a = z_l.cross(Eigen::Vector3d(0, 0, -1));
   const double theta = std::acos(-z_l.z());
   Vector6 w = Vector6::Zero();
-  w.tail<3>() = cfg.k_c[3] * theta * a.normalized();
+  w.tail<3>() = cfg.k_rot[0] * theta * a.normalized();
   EXPECT_NEAR(w.tail<3>().z(), 0.0, 1e-12);
   const Vector7 expected = d.g + d.c + d.J_O.transpose() * w;
   for (int j = 0; j < 7; ++j) EXPECT_NEAR(out.tau[j], expected[j], 1e-9) << j;

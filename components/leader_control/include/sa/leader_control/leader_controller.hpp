@@ -3,15 +3,17 @@
 //
 //   unilateral: tau_c,l = g_l + c_l
 //   bilateral:  tau_c,l = g_l + c_l + tau_d,f
-//   shared:     tau_c,l = J_l^T Lambda1 [K_c (p_d - p_l) - D_c dp_l] + c_l + g_l + tau_d,f
+//   shared:     tau_c,l = J_l^T Lambda1 [(0, K_r e_r) - D_c dp_l] + c_l + g_l + tau_d,f
 //
 // tau_d,f is the follower's feedback torque after the leader-side TDPA. The virtual
 // fixture's target keeps the current position and rotates the current orientation by
 // theta = arccos(z_l . z_axis) about a_r = z_l x z_axis (minimal rotation), so the pose
-// error is (0, theta a_r) in O. Lambda1 = diag(lambda1) is expressed in a frame A whose
-// z is the assembly axis; the default (0,0,0,1,1,0) keeps only the two rotations about
-// axes orthogonal to the axis: translation and rotation about the axis stay with the
-// operator. z_axis is the insertion direction in O (default (0, 0, -1): down).
+// error is (0, e_r), e_r = theta a_r, in O: the position error is zero by construction, so
+// the fixture has a rotational stiffness K_r only (translation: damping D_c alone).
+// Lambda1 = diag(lambda1) is expressed in a frame A whose z is the assembly axis; the
+// default (0,0,0,1,1,0) keeps only the two rotations about axes orthogonal to the axis:
+// translation and rotation about the axis stay with the operator. z_axis is the insertion
+// direction in O (default (0, 0, -1): down).
 //
 // Non-round pegs (an extension beyond the paper): with yaw_symmetry n > 0 the fixture also
 // turns the tool about the assembly axis onto the nearest of the n orientations the hole
@@ -45,9 +47,9 @@ using robot_model::Vector7;
 struct LeaderConfig {
   teleop::Mode mode = teleop::Mode::bilateral;
   Eigen::Vector3d assembly_axis{0.0, 0.0, -1.0};                             // insertion direction in O
-  // Fixture gains in the assembly frame (N/m | Nm/rad, N s/m | Nm s/rad); the rotational
-  // stiffness is the vendor Cartesian impedance example's 10 Nm/rad.
-  Vector6 k_c = (Vector6() << 0, 0, 0, 10.0, 10.0, 0).finished();
+  // Fixture gains in the assembly frame: rotational stiffness about x, y, z (Nm/rad; the
+  // vendor Cartesian impedance example's 10 Nm/rad) and damping (N s/m | Nm s/rad).
+  Eigen::Vector3d k_rot{10.0, 10.0, 0.0};
   Vector6 d_c = (Vector6() << 0, 0, 0, 1.0, 1.0, 0).finished();
   Vector6 lambda1 = (Vector6() << 0, 0, 0, 1, 1, 0).finished();             // in the assembly frame
   double feedback_timeout_s = 0.05;
