@@ -6,7 +6,6 @@
 #include <tuple>
 
 #include "sa/common/time.hpp"
-#include "sa/dds/topic_registry.hpp"
 
 namespace sa::inspector {
 namespace {
@@ -28,23 +27,13 @@ std::string dot_quote(const std::string& s) {
 
 }  // namespace
 
-StatusCollector::StatusCollector(dds::Participant& p) : reader_(p, dds::topics::status()) {}
-
-int StatusCollector::poll() {
-  const int64_t now = monotonic_now_ns();
-  return reader_.take_each([&](const sa_msg_ComponentStatus& s, const dds_sample_info_t&) {
-    Entry& e = latest_[s.component];
-    static_cast<dds::ComponentStatusView&>(e.info) = dds::to_view(s);
-    e.received_mono_ns = now;
-  });
-}
-
 std::map<std::string, ComponentInfo> StatusCollector::snapshot() const {
   const int64_t now = monotonic_now_ns();
   std::map<std::string, ComponentInfo> out;
-  for (const auto& [name, e] : latest_) {
-    ComponentInfo c = e.info;
-    c.age_s = ns_to_s(now - e.received_mono_ns);
+  for (const auto& [name, h] : collector_.snapshot()) {
+    ComponentInfo c;
+    static_cast<dds::ComponentStatusView&>(c) = h;
+    c.age_s = ns_to_s(now - h.received_mono_ns);
     out.emplace(name, std::move(c));
   }
   return out;

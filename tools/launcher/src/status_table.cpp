@@ -3,46 +3,8 @@
 #include <cstdio>
 
 #include "sa/common/time.hpp"
-#include "sa/dds/topic_registry.hpp"
 
 namespace sa::launcher {
-
-StatusCollector::StatusCollector(dds::Participant& p) : reader_(p, dds::topics::status()) {}
-
-int StatusCollector::poll() {
-  std::lock_guard lock(mutex_);
-  int valid = 0;
-  // Raw take: the invalid samples (instance no longer alive) matter here too.
-  for (;;) {
-    constexpr int kBatch = 64;
-    void* ptrs[kBatch] = {};
-    dds_sample_info_t infos[kBatch];
-    const dds_return_t n = dds_take(reader_.handle(), ptrs, infos, kBatch, kBatch);
-    if (n <= 0) break;
-    for (int i = 0; i < n; ++i) {
-      const auto& s = *static_cast<const sa_msg_ComponentStatus*>(ptrs[i]);
-      if (infos[i].valid_data) {
-        ComponentHealth& h = latest_[s.component];
-        h = ComponentHealth{};
-        static_cast<dds::ComponentStatusView&>(h) = dds::to_view(s);
-        h.received_mono_ns = monotonic_now_ns();
-        ++valid;
-      } else if (infos[i].instance_state != DDS_IST_ALIVE) {
-        // Key fields are set in invalid samples.
-        auto it = latest_.find(s.component);
-        if (it != latest_.end()) it->second.alive = false;
-      }
-    }
-    dds_return_loan(reader_.handle(), ptrs, n);
-    if (n < kBatch) break;
-  }
-  return valid;
-}
-
-std::map<std::string, ComponentHealth> StatusCollector::snapshot() const {
-  std::lock_guard lock(mutex_);
-  return latest_;
-}
 
 std::string format_status_table(const std::map<std::string, ComponentHealth>& health, double stale_s,
                                 const std::map<std::string, int>& restarts) {

@@ -1,11 +1,15 @@
 #pragma once
-// A component's status sample (topic sa/status) as plain C++ values, for the tools that
-// show it: the launcher's status table and the inspector's graph.
+// A component's status sample (topic sa/status) as plain C++ values, and the latest one of
+// every component, for the tools that show them: the launcher's status table and the
+// inspector's graph.
 #include <cstdint>
+#include <map>
+#include <mutex>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "sa/dds/endpoint.hpp"
 #include "sa/idl/msgs.hpp"
 
 namespace sa::dds {
@@ -22,5 +26,29 @@ struct ComponentStatusView {
 // "UNCONFIGURED", "INACTIVE", "ACTIVE", "FINALIZED", "ERROR" ("?" for an unknown value).
 const char* lifecycle_state_name(sa_msg_LifecycleState s) noexcept;
 ComponentStatusView to_view(const sa_msg_ComponentStatus& s);
+
+struct ComponentHealth : ComponentStatusView {
+  int64_t received_mono_ns = 0;  // local receive time (monotonic)
+  // False once DDS reports the component's status writer gone (its process exited,
+  // or its lease expired: liveliness lost), until a new sample arrives.
+  bool alive = true;
+};
+
+// Collects the latest status per component from a reader on sa/status (reliable,
+// transient local: a new collector gets the last status of every live component at once).
+// Thread-safe.
+class StatusCollector {
+ public:
+  explicit StatusCollector(Participant& p);
+  // Takes new samples; returns how many arrived.
+  int poll();
+  std::map<std::string, ComponentHealth> snapshot() const;
+  dds_entity_t reader_handle() const { return reader_.handle(); }
+
+ private:
+  Reader<sa_msg_ComponentStatus> reader_;
+  mutable std::mutex mutex_;
+  std::map<std::string, ComponentHealth> latest_;
+};
 
 }  // namespace sa::dds

@@ -32,23 +32,17 @@ struct GraphModel {
   size_t participants = 0;                // all discovered (remote) participants
 };
 
-// Latest sa/status sample per component (reliable, transient local: a new collector gets
-// the last status of every live component at once).
+// Latest sa/status sample per component (dds::StatusCollector), with its age.
 class StatusCollector {
  public:
-  explicit StatusCollector(dds::Participant& p);
+  explicit StatusCollector(dds::Participant& p) : collector_(p) {}
   // Takes new samples; returns how many arrived.
-  int poll();
+  int poll() { return collector_.poll(); }
   // Components by name; age_s relative to now.
   std::map<std::string, ComponentInfo> snapshot() const;
 
  private:
-  struct Entry {
-    ComponentInfo info;
-    int64_t received_mono_ns = 0;
-  };
-  dds::Reader<sa_msg_ComponentStatus> reader_;
-  std::map<std::string, Entry> latest_;
+  dds::StatusCollector collector_;
 };
 
 // Joins status and discovery. A participant is matched to components by (host, pid).
