@@ -223,10 +223,9 @@ DeploymentSpec parse_deployment(const std::string& raw_text, const std::string& 
 
 namespace {
 
-DeploymentSpec parse_checked(const std::string& raw_text, const std::string& file,
-                             const std::map<std::string, std::string>& overrides) {
-  YAML::Node doc = parse_yaml(raw_text, file);
-  if (!doc.IsMap()) throw ConfigError(file + ": a deployment file must be a YAML map (name:, processes:, ...)");
+// The file's vars: with the --set overrides (each must name a var), substituted into `doc`.
+std::map<std::string, std::string> apply_vars(YAML::Node& doc, const std::string& file,
+                                              const std::map<std::string, std::string>& overrides) {
   std::map<std::string, std::string> vars;
   {
     const YAML::Node& cdoc = doc;
@@ -245,22 +244,11 @@ DeploymentSpec parse_checked(const std::string& raw_text, const std::string& fil
     vars[k] = v;
   }
   substitute(doc, vars, file);
-  const YAML::Node root = doc;
-  YAML::Emitter emitted;
-  emitted << root;
-  const std::string text = emitted.c_str();
+  return vars;
+}
 
-  DeploymentSpec d;
-  d.file = file;
-  d.vars = vars;
-  d.domain = default_domain();
-  char hash[17];
-  std::snprintf(hash, sizeof(hash), "%016llx", static_cast<unsigned long long>(fnv1a64(text)));
-  d.content_hash = hash;
-
-  check_keys(root, file, "the deployment",
-             {"name", "description", "executor", "domain", "vars", "lockstep", "realtime", "qos_overrides", "hosts",
-              "processes", "multicast", "security"});
+// name, description, executor, domain, multicast, security.
+void parse_header(const YAML::Node& root, const std::string& file, DeploymentSpec& d) {
   if (!root["name"]) throw ConfigError(file + ": missing 'name:'");
   d.name = scalar(root["name"], file, "name");
   if (root["description"]) d.description = scalar(root["description"], file, "description");
@@ -285,6 +273,10 @@ DeploymentSpec parse_checked(const std::string& raw_text, const std::string& fil
     const std::filesystem::path base = std::filesystem::path(file).parent_path();
     d.security = dir.empty() || dir.front() == '/' || base.empty() ? dir : (base / dir).string();
   }
+}
+
+// lockstep: and realtime: sections.
+void parse_executors(const YAML::Node& root, const std::string& file, DeploymentSpec& d) {
   if (const YAML::Node ls = root["lockstep"]) {
     check_keys(ls, file, "lockstep", {"tick_ms"});
     if (ls["tick_ms"]) {
@@ -312,53 +304,138 @@ DeploymentSpec parse_checked(const std::string& raw_text, const std::string& fil
       }
     }
   }
-  d.qos_overrides = parse_qos_overrides(root["qos_overrides"], file);
+}
 
-  if (const YAML::Node hosts = root["hosts"]) {
-    if (!hosts.IsSequence()) fail(hosts, file, "hosts must be a list of {name:, address:, interface:}");
-    for (const auto& h : hosts) {
-      check_keys(h, file, "a host", {"name", "address", "interface"});
-      HostSpec hs;
-      hs.where = loc(h, file);
-      if (!h["name"]) fail(h, file, "a host needs a name");
-      hs.name = scalar(h["name"], file, "host name");
-      if (!valid_name(hs.name)) fail(h["name"], file, "host name '" + hs.name + "' must be 1-31 of [A-Za-z0-9_-]");
-      if (h["address"]) {
-        hs.address = scalar(h["address"], file, "address");
-        in_addr a{};
-        if (inet_pton(AF_INET, hs.address.c_str(), &a) != 1) {
-          fail(h["address"], file, "address '" + hs.address + "' must be an IPv4 address such as 192.168.1.10");
-        }
-      }
-      if (h["interface"]) {
-        hs.interface = scalar(h["interface"], file, "interface");
-        if (hs.interface.empty() || hs.interface.size() > 15 || hs.interface.find_first_of(" /") != std::string::npos) {
-          fail(h["interface"], file, "interface '" + hs.interface + "' is not a network interface name (1-15 characters)");
-        }
-      }
-      if (d.find_host(hs.name)) fail(h, file, "duplicate host '" + hs.name + "'");
-      for (const auto& other : d.hosts) {
-        if (!hs.address.empty() && other.address == hs.address) {
-          fail(h["address"], file, "host '" + hs.name + "' has the same address as host '" + other.name + "'");
-        }
-      }
-      d.hosts.push_back(hs);
-    }
-    for (const auto& hs : d.hosts) {
-      if (hs.address.empty() && !d.multicast) {
-        throw ConfigError(hs.where + ": host '" + hs.name +
-                          "' needs an address: with multicast: false the other hosts find it by unicast to "
-                          "that address");
-      }
+// One entry of hosts:, checked against the hosts before it.
+HostSpec parse_host(const YAML::Node& h, const std::string& file, const DeploymentSpec& d) {
+  check_keys(h, file, "a host", {"name", "address", "interface"});
+  HostSpec hs;
+  hs.where = loc(h, file);
+  if (!h["name"]) fail(h, file, "a host needs a name");
+  hs.name = scalar(h["name"], file, "host name");
+  if (!valid_name(hs.name)) fail(h["name"], file, "host name '" + hs.name + "' must be 1-31 of [A-Za-z0-9_-]");
+  if (h["address"]) {
+    hs.address = scalar(h["address"], file, "address");
+    in_addr a{};
+    if (inet_pton(AF_INET, hs.address.c_str(), &a) != 1) {
+      fail(h["address"], file, "address '" + hs.address + "' must be an IPv4 address such as 192.168.1.10");
     }
   }
+  if (h["interface"]) {
+    hs.interface = scalar(h["interface"], file, "interface");
+    if (hs.interface.empty() || hs.interface.size() > 15 || hs.interface.find_first_of(" /") != std::string::npos) {
+      fail(h["interface"], file, "interface '" + hs.interface + "' is not a network interface name (1-15 characters)");
+    }
+  }
+  if (d.find_host(hs.name)) fail(h, file, "duplicate host '" + hs.name + "'");
+  for (const auto& other : d.hosts) {
+    if (!hs.address.empty() && other.address == hs.address) {
+      fail(h["address"], file, "host '" + hs.name + "' has the same address as host '" + other.name + "'");
+    }
+  }
+  return hs;
+}
 
-  const YAML::Node procs = root["processes"];
+void parse_hosts(const YAML::Node& hosts, const std::string& file, DeploymentSpec& d) {
+  if (!hosts) return;
+  if (!hosts.IsSequence()) fail(hosts, file, "hosts must be a list of {name:, address:, interface:}");
+  for (const auto& h : hosts) d.hosts.push_back(parse_host(h, file, d));
+  for (const auto& hs : d.hosts) {
+    if (hs.address.empty() && !d.multicast) {
+      throw ConfigError(hs.where + ": host '" + hs.name +
+                        "' needs an address: with multicast: false the other hosts find it by unicast to "
+                        "that address");
+    }
+  }
+}
+
+// One entry of a process's components:; `names`: the component names so far (all processes).
+ComponentSpec parse_component(const YAML::Node& c, const std::string& file, std::set<std::string>& names) {
+  if (!c.IsMap()) fail(c, file, "a component must be a map (type:, params:)");
+  check_keys(c, file, "a component", {"type", "name", "rate_hz", "params", "qos_overrides"});
+  ComponentSpec cs;
+  cs.where = loc(c, file);
+  if (!c["type"]) fail(c, file, "a component needs a type");
+  cs.type = scalar(c["type"], file, "type");
+  cs.name = c["name"] ? scalar(c["name"], file, "name") : cs.type;
+  if (!valid_name(cs.name)) fail(c, file, "component name '" + cs.name + "' must be 1-31 of [A-Za-z0-9_-]");
+  if (!names.insert(cs.name).second) fail(c, file, "duplicate component name '" + cs.name + "'");
+  if (c["rate_hz"]) {
+    cs.rate_hz = number<double>(c["rate_hz"], file, "rate_hz");
+    if (!(cs.rate_hz > 0 && cs.rate_hz <= 10000)) fail(c["rate_hz"], file, "rate_hz must be in (0, 10000]");
+  }
+  if (c["params"]) cs.params.reset(c["params"]);
+  if (cs.params && !cs.params.IsMap() && !cs.params.IsNull()) fail(cs.params, file, "params must be a map");
+  cs.qos_overrides = parse_qos_overrides(c["qos_overrides"], file);
+  return cs;
+}
+
+// restart, max_restarts, restart_backoff_s, heartbeat_timeout_s, realtime, cpus, priority.
+void parse_process_options(const YAML::Node& p, const std::string& file, ProcessSpec& ps) {
+  if (p["restart"]) ps.restart = parse_restart(p["restart"], file);
+  if (p["max_restarts"]) {
+    ps.max_restarts = number<int>(p["max_restarts"], file, "max_restarts");
+    if (ps.max_restarts < 0 || ps.max_restarts > 1000) fail(p["max_restarts"], file, "max_restarts must be in 0..1000");
+  }
+  if (p["restart_backoff_s"]) {
+    ps.restart_backoff_s = number<double>(p["restart_backoff_s"], file, "restart_backoff_s");
+    if (!(ps.restart_backoff_s >= 0 && ps.restart_backoff_s <= 600)) {
+      fail(p["restart_backoff_s"], file, "restart_backoff_s must be in [0, 600]");
+    }
+  }
+  if (p["heartbeat_timeout_s"]) {
+    ps.heartbeat_timeout_s = number<double>(p["heartbeat_timeout_s"], file, "heartbeat_timeout_s");
+    // The status heartbeat is 1 Hz: below 2 s a single late sample would kill the process.
+    if (!(ps.heartbeat_timeout_s == 0 || (ps.heartbeat_timeout_s >= 2 && ps.heartbeat_timeout_s <= 3600))) {
+      fail(p["heartbeat_timeout_s"], file, "heartbeat_timeout_s must be 0 (off) or in [2, 3600] s");
+    }
+  }
+  if (p["realtime"]) ps.realtime = flag(p["realtime"], file, "realtime");
+  if (p["cpus"]) ps.cpus = parse_cpus(p["cpus"], file);
+  if (p["priority"]) {
+    ps.priority = number<int>(p["priority"], file, "priority");
+    if (ps.priority < 0 || ps.priority > 99) fail(p["priority"], file, "priority must be in 0..99 (0: default scheduler)");
+  }
+}
+
+// What the processes: entries share while they are parsed.
+struct ProcessesSeen {
+  std::set<std::string> component_names, disabled;
+  std::map<std::string, std::string> depends_where;  // process -> file:line:column of its depends_on
+};
+
+// One enabled entry of processes:.
+ProcessSpec parse_process(const YAML::Node& p, const std::string& file, const DeploymentSpec& d,
+                          ProcessesSeen& seen) {
+  ProcessSpec ps;
+  ps.where = loc(p, file);
+  if (!p["name"]) fail(p, file, "a process needs a name");
+  ps.name = scalar(p["name"], file, "process name");
+  if (!valid_name(ps.name)) fail(p["name"], file, "process name '" + ps.name + "' must be 1-31 of [A-Za-z0-9_-]");
+  if (d.find_process(ps.name)) fail(p["name"], file, "duplicate process '" + ps.name + "'");
+  if (p["host"]) {
+    ps.host = scalar(p["host"], file, "host");
+    if (!d.hosts.empty() && !d.find_host(ps.host)) fail(p["host"], file, "unknown host '" + ps.host + "'");
+  } else if (!d.hosts.empty()) {
+    fail(p, file, "process '" + ps.name + "' needs a host: (the file has a hosts: section)");
+  }
+  parse_process_options(p, file, ps);
+  if (p["depends_on"]) {
+    ps.depends_on = name_list(p["depends_on"], file, "depends_on");
+    seen.depends_where[ps.name] = loc(p["depends_on"], file);
+  }
+  const YAML::Node comps = p["components"];
+  if (!comps || !comps.IsSequence() || comps.size() == 0) {
+    fail(p, file, "process '" + ps.name + "' needs a non-empty components: list");
+  }
+  for (const auto& c : comps) ps.components.push_back(parse_component(c, file, seen.component_names));
+  return ps;
+}
+
+void parse_processes(const YAML::Node& procs, const std::string& file, DeploymentSpec& d, ProcessesSeen& seen) {
   if (!procs || !procs.IsSequence() || procs.size() == 0) {
     throw ConfigError(file + ": 'processes:' must be a non-empty list");
   }
-  std::set<std::string> component_names, disabled;
-  std::map<std::string, std::string> depends_where;  // process -> file:line:column of its depends_on
   for (const auto& p : procs) {
     if (!p.IsMap()) fail(p, file, "a process must be a map (name:, components:)");
     check_keys(p, file, "a process", {"name", "host", "components", "restart", "max_restarts", "restart_backoff_s",
@@ -367,82 +444,24 @@ DeploymentSpec parse_checked(const std::string& raw_text, const std::string& fil
     // the camera relay and logger of a trial that is not recorded.
     if (p["enabled"]) {
       if (!boolean(p["enabled"], file, "enabled")) {
-        if (p["name"]) disabled.insert(scalar(p["name"], file, "process name"));
+        if (p["name"]) seen.disabled.insert(scalar(p["name"], file, "process name"));
         continue;
       }
     }
-    ProcessSpec ps;
-    ps.where = loc(p, file);
-    if (!p["name"]) fail(p, file, "a process needs a name");
-    ps.name = scalar(p["name"], file, "process name");
-    if (!valid_name(ps.name)) fail(p["name"], file, "process name '" + ps.name + "' must be 1-31 of [A-Za-z0-9_-]");
-    if (d.find_process(ps.name)) fail(p["name"], file, "duplicate process '" + ps.name + "'");
-    if (p["host"]) {
-      ps.host = scalar(p["host"], file, "host");
-      if (!d.hosts.empty() && !d.find_host(ps.host)) fail(p["host"], file, "unknown host '" + ps.host + "'");
-    } else if (!d.hosts.empty()) {
-      fail(p, file, "process '" + ps.name + "' needs a host: (the file has a hosts: section)");
-    }
-    if (p["restart"]) ps.restart = parse_restart(p["restart"], file);
-    if (p["max_restarts"]) {
-      ps.max_restarts = number<int>(p["max_restarts"], file, "max_restarts");
-      if (ps.max_restarts < 0 || ps.max_restarts > 1000) fail(p["max_restarts"], file, "max_restarts must be in 0..1000");
-    }
-    if (p["restart_backoff_s"]) {
-      ps.restart_backoff_s = number<double>(p["restart_backoff_s"], file, "restart_backoff_s");
-      if (!(ps.restart_backoff_s >= 0 && ps.restart_backoff_s <= 600)) {
-        fail(p["restart_backoff_s"], file, "restart_backoff_s must be in [0, 600]");
-      }
-    }
-    if (p["heartbeat_timeout_s"]) {
-      ps.heartbeat_timeout_s = number<double>(p["heartbeat_timeout_s"], file, "heartbeat_timeout_s");
-      // The status heartbeat is 1 Hz: below 2 s a single late sample would kill the process.
-      if (!(ps.heartbeat_timeout_s == 0 || (ps.heartbeat_timeout_s >= 2 && ps.heartbeat_timeout_s <= 3600))) {
-        fail(p["heartbeat_timeout_s"], file, "heartbeat_timeout_s must be 0 (off) or in [2, 3600] s");
-      }
-    }
-    if (p["realtime"]) ps.realtime = flag(p["realtime"], file, "realtime");
-    if (p["cpus"]) ps.cpus = parse_cpus(p["cpus"], file);
-    if (p["priority"]) {
-      ps.priority = number<int>(p["priority"], file, "priority");
-      if (ps.priority < 0 || ps.priority > 99) fail(p["priority"], file, "priority must be in 0..99 (0: default scheduler)");
-    }
-    if (p["depends_on"]) {
-      ps.depends_on = name_list(p["depends_on"], file, "depends_on");
-      depends_where[ps.name] = loc(p["depends_on"], file);
-    }
-    const YAML::Node comps = p["components"];
-    if (!comps || !comps.IsSequence() || comps.size() == 0) {
-      fail(p, file, "process '" + ps.name + "' needs a non-empty components: list");
-    }
-    for (const auto& c : comps) {
-      if (!c.IsMap()) fail(c, file, "a component must be a map (type:, params:)");
-      check_keys(c, file, "a component", {"type", "name", "rate_hz", "params", "qos_overrides"});
-      ComponentSpec cs;
-      cs.where = loc(c, file);
-      if (!c["type"]) fail(c, file, "a component needs a type");
-      cs.type = scalar(c["type"], file, "type");
-      cs.name = c["name"] ? scalar(c["name"], file, "name") : cs.type;
-      if (!valid_name(cs.name)) fail(c, file, "component name '" + cs.name + "' must be 1-31 of [A-Za-z0-9_-]");
-      if (!component_names.insert(cs.name).second) fail(c, file, "duplicate component name '" + cs.name + "'");
-      if (c["rate_hz"]) {
-        cs.rate_hz = number<double>(c["rate_hz"], file, "rate_hz");
-        if (!(cs.rate_hz > 0 && cs.rate_hz <= 10000)) fail(c["rate_hz"], file, "rate_hz must be in (0, 10000]");
-      }
-      if (c["params"]) cs.params.reset(c["params"]);
-      if (cs.params && !cs.params.IsMap() && !cs.params.IsNull()) fail(cs.params, file, "params must be a map");
-      cs.qos_overrides = parse_qos_overrides(c["qos_overrides"], file);
-      ps.components.push_back(std::move(cs));
-    }
-    d.processes.push_back(std::move(ps));
+    d.processes.push_back(parse_process(p, file, d, seen));
   }
   if (d.processes.empty()) throw ConfigError(file + ": every process is disabled (enabled: false)");
+}
+
+// Drops dependencies on disabled processes; every other one must name another process,
+// and depends_on must be acyclic.
+void check_depends_on(DeploymentSpec& d, ProcessesSeen& seen) {
   for (auto& p : d.processes) {
-    std::erase_if(p.depends_on, [&](const std::string& dep) { return disabled.count(dep) > 0; });
+    std::erase_if(p.depends_on, [&](const std::string& dep) { return seen.disabled.count(dep) > 0; });
   }
   for (const auto& p : d.processes) {
     for (const auto& dep : p.depends_on) {
-      const std::string& where = depends_where[p.name];
+      const std::string& where = seen.depends_where[p.name];
       if (!d.find_process(dep)) {
         std::string known;
         for (const auto& q : d.processes) known += (known.empty() ? "" : ", ") + q.name;
@@ -451,7 +470,7 @@ DeploymentSpec parse_checked(const std::string& raw_text, const std::string& fil
       if (dep == p.name) throw ConfigError(where + ": a process cannot depend on itself");
     }
   }
-  // depends_on must be acyclic: depth-first search with colours.
+  // Depth-first search with colours.
   std::map<std::string, int> colour;  // 0 new, 1 on the stack, 2 done
   std::vector<std::string> path;
   std::function<void(const ProcessSpec&)> visit = [&](const ProcessSpec& p) {
@@ -461,7 +480,7 @@ DeploymentSpec parse_checked(const std::string& raw_text, const std::string& fil
       if (colour[dep] == 1) {
         std::string cycle;
         for (auto it = std::find(path.begin(), path.end(), dep); it != path.end(); ++it) cycle += *it + " -> ";
-        throw ConfigError(depends_where[p.name] + ": depends_on has a cycle: " + cycle + dep);
+        throw ConfigError(seen.depends_where[p.name] + ": depends_on has a cycle: " + cycle + dep);
       }
       if (colour[dep] == 0) visit(*d.find_process(dep));
     }
@@ -471,6 +490,36 @@ DeploymentSpec parse_checked(const std::string& raw_text, const std::string& fil
   for (const auto& p : d.processes) {
     if (colour[p.name] == 0) visit(p);
   }
+}
+
+DeploymentSpec parse_checked(const std::string& raw_text, const std::string& file,
+                             const std::map<std::string, std::string>& overrides) {
+  YAML::Node doc = parse_yaml(raw_text, file);
+  if (!doc.IsMap()) throw ConfigError(file + ": a deployment file must be a YAML map (name:, processes:, ...)");
+  const std::map<std::string, std::string> vars = apply_vars(doc, file, overrides);
+  const YAML::Node root = doc;
+  YAML::Emitter emitted;
+  emitted << root;
+  const std::string text = emitted.c_str();
+
+  DeploymentSpec d;
+  d.file = file;
+  d.vars = vars;
+  d.domain = default_domain();
+  char hash[17];
+  std::snprintf(hash, sizeof(hash), "%016llx", static_cast<unsigned long long>(fnv1a64(text)));
+  d.content_hash = hash;
+
+  check_keys(root, file, "the deployment",
+             {"name", "description", "executor", "domain", "vars", "lockstep", "realtime", "qos_overrides", "hosts",
+              "processes", "multicast", "security"});
+  parse_header(root, file, d);
+  parse_executors(root, file, d);
+  d.qos_overrides = parse_qos_overrides(root["qos_overrides"], file);
+  parse_hosts(root["hosts"], file, d);
+  ProcessesSeen seen;
+  parse_processes(root["processes"], file, d, seen);
+  check_depends_on(d, seen);
   return d;
 }
 
