@@ -61,6 +61,8 @@ struct Reader::Impl {
 
   explicit Impl(const std::filesystem::path& p) : path(p), name(p.string()), file(p), buf(file.bytes()) {}
 
+  struct Verifier;
+
   [[noreturn]] void fail(std::uint64_t offset, const std::string& what) const {
     throw Error(detail::where(name, offset, what));
   }
@@ -576,41 +578,48 @@ std::uint64_t Reader::read_messages(const ReadOptions& options,
   return m.read_linear(options, sel, on_message);
 }
 
-VerifyReport Reader::verify() const {
-  const Impl& m = *impl_;
-  VerifyReport r;
-  auto failure = [&r](std::string what, std::uint64_t at, std::string detail) {
-    r.failures.push_back(VerifyReport::Failure{std::move(what), at, std::move(detail)});
-  };
-
-  // Summary.
-  if (m.footer && m.footer->summary_crc != 0) r.summary_crc_checked = true;
-  if (!m.has_summary) {
-    failure(m.summary_crc_failed ? "summary CRC" : "summary", m.footer ? m.footer->summary_start : m.buf.size(),
-            m.summary_problem);
-  }
-
-  // Data section, record by record.
+// Reader::verify() in steps: the data section record by record, then the summary
+// against what the data section holds. Collects failures; throws nothing.
+struct Reader::Impl::Verifier {
   struct ChunkFound {
     std::uint64_t length;
     detail::ChunkRecord header;
   };
-  std::map<std::uint64_t, ChunkFound> chunks_found;
-  std::map<std::uint64_t, std::uint16_t> message_indexes_found;  // offset -> channel
-  std::uint64_t messages_outside = 0;
-  std::map<std::uint16_t, std::uint64_t> per_channel;
-
-  // Messages of the last chunk, for checking the MessageIndex records after it.
+  // A message of the last chunk, for checking the MessageIndex records after it.
   struct Msg {
     std::uint16_t channel;
     Timestamp log_time;
   };
+
+  explicit Verifier(const Impl& impl) : m(impl) {}
+
+  const Impl& m;
+  VerifyReport r;
+  std::map<std::uint64_t, ChunkFound> chunks_found;
+  std::map<std::uint64_t, std::uint16_t> message_indexes_found;  // offset -> channel
+  std::map<std::uint16_t, std::uint64_t> per_channel;
   std::map<std::uint64_t, Msg> chunk_msgs;
   std::map<std::uint16_t, std::uint64_t> chunk_counts;
   std::set<std::uint16_t> chunk_indexed;
   std::uint64_t last_chunk = 0;
   bool in_index_run = false;
-  auto end_index_run = [&] {
+  // Chunks by (CRC, size) for spotting byte-identical repeats.
+  std::map<std::pair<std::uint32_t, std::uint64_t>, std::vector<std::uint64_t>> seen_chunks;
+  Bytes scratch;
+
+  void failure(std::string what, std::uint64_t at, std::string detail) {
+    r.failures.push_back(VerifyReport::Failure{std::move(what), at, std::move(detail)});
+  }
+
+  void check_summary_present() {
+    if (m.footer && m.footer->summary_crc != 0) r.summary_crc_checked = true;
+    if (!m.has_summary) {
+      failure(m.summary_crc_failed ? "summary CRC" : "summary", m.footer ? m.footer->summary_start : m.buf.size(),
+              m.summary_problem);
+    }
+  }
+
+  void end_index_run() {
     if (in_index_run) {
       for (const auto& [ch, count] : chunk_counts) {
         if (chunk_indexed.count(ch) == 0) {
@@ -621,171 +630,183 @@ VerifyReport Reader::verify() const {
       }
     }
     in_index_run = false;
-  };
+  }
 
-  // Chunks by (CRC, size) for spotting byte-identical repeats.
-  std::map<std::pair<std::uint32_t, std::uint64_t>, std::vector<std::uint64_t>> seen_chunks;
-
-  Bytes scratch;
-  std::uint64_t pos = m.header_end;
-  RecordRef rec;
-  bool ended = false;
-  while (!ended) {
-    const RecordStatus st = detail::next_record(m.buf, pos, rec);
-    if (st != RecordStatus::ok) {
-      failure("structure", pos,
-              st == RecordStatus::end ? "file ends without DataEnd or Footer" : "record is truncated");
-      break;
-    }
-    const std::uint64_t at = pos;
-    pos += detail::kRecordHeaderSize + rec.content.size();
-    if (rec.opcode != static_cast<std::uint8_t>(Opcode::message_index)) end_index_run();
-    try {
-      switch (static_cast<Opcode>(rec.opcode)) {
-        case Opcode::chunk: {
-          ++r.chunks_checked;
-          last_chunk = at;
-          chunk_msgs.clear();
-          chunk_counts.clear();
-          chunk_indexed.clear();
-          const auto ch = detail::parse_chunk(rec.content);
-          chunks_found[at] = ChunkFound{detail::kRecordHeaderSize + rec.content.size(), ch};
-          auto& same = seen_chunks[{ch.uncompressed_crc, rec.content.size()}];
-          const auto original = std::find_if(same.begin(), same.end(), [&](std::uint64_t o) {
-            return std::memcmp(m.buf.data() + o, m.buf.data() + at, pos - at) == 0;
-          });
-          const bool repeat = original != same.end();
-          if (repeat) {
-            ++r.duplicate_chunks;
-            failure("duplicate chunk", at, "byte-identical to the chunk @ byte " + std::to_string(*original));
-          } else {
-            same.push_back(at);
-          }
-          std::span<const std::byte> records;
-          try {
-            records = detail::chunk_records(ch, scratch);
-          } catch (const ParseError& e) {
-            failure("chunk decompression", at, e.what());
-            break;
-          }
-          bool trusted = !repeat;
-          if (ch.uncompressed_crc != 0) {
-            const std::uint32_t crc = detail::crc32(records);
-            if (crc != ch.uncompressed_crc) {
-              failure("chunk CRC", at, "computed " + hex32(crc) + ", record says " + hex32(ch.uncompressed_crc));
-              trusted = false;
-            }
-          }
-          std::uint64_t p = 0;
-          RecordRef in;
-          Timestamp lo = std::numeric_limits<Timestamp>::max();
-          Timestamp hi = 0;
-          for (;;) {
-            const RecordStatus s2 = detail::next_record(records, p, in);
-            if (s2 == RecordStatus::end) break;
-            if (s2 != RecordStatus::ok) {
-              failure("chunk records", at, "record at chunk byte " + std::to_string(p) + " is truncated");
-              break;
-            }
-            if (in.opcode == static_cast<std::uint8_t>(Opcode::message)) {
-              const auto msg = detail::parse_message(in.content);
-              chunk_msgs[p] = Msg{msg.channel_id, msg.log_time};
-              ++chunk_counts[msg.channel_id];
-              ++per_channel[msg.channel_id];
-              if (trusted) ++r.channel_messages[msg.channel_id];
-              ++r.messages_checked;
-              lo = std::min(lo, msg.log_time);
-              hi = std::max(hi, msg.log_time);
-            }
-            p += detail::kRecordHeaderSize + in.content.size();
-          }
-          if (!chunk_msgs.empty() && (lo != ch.message_start_time || hi != ch.message_end_time)) {
-            failure("chunk times", at,
-                    "messages span [" + std::to_string(lo) + ", " + std::to_string(hi) + "], chunk says [" +
-                        std::to_string(ch.message_start_time) + ", " + std::to_string(ch.message_end_time) + "]");
-          }
-          break;
-        }
-        case Opcode::message_index: {
-          std::vector<MessageIndexEntry> entries;
-          const std::uint16_t ch = detail::parse_message_index(rec.content, entries);
-          message_indexes_found[at] = ch;
-          in_index_run = true;
-          chunk_indexed.insert(ch);
-          if (entries.size() != chunk_counts[ch]) {
-            failure("message index", at,
-                    "channel " + std::to_string(ch) + " has " + std::to_string(entries.size()) +
-                        " entries, the chunk has " + std::to_string(chunk_counts[ch]) + " messages");
-          }
-          for (const auto& e : entries) {
-            auto it = chunk_msgs.find(e.offset);
-            if (it == chunk_msgs.end() || it->second.channel != ch || it->second.log_time != e.log_time) {
-              failure("message index", at,
-                      "entry (log_time " + std::to_string(e.log_time) + ", offset " + std::to_string(e.offset) +
-                          ") does not match a message of channel " + std::to_string(ch));
-              break;
-            }
-          }
-          break;
-        }
-        case Opcode::message: {
-          const std::uint16_t id = detail::parse_message(rec.content).channel_id;
-          ++per_channel[id];
-          ++r.channel_messages[id];
-          ++messages_outside;
-          ++r.messages_checked;
-          break;
-        }
-        case Opcode::attachment: {
-          bool ok = false;
-          const Attachment a = detail::parse_attachment(rec.content, &ok);
-          if (!ok) failure("attachment CRC", at, "attachment \"" + a.name + "\"");
-          break;
-        }
-        case Opcode::schema:
-          (void)detail::parse_schema(rec.content);
-          break;
-        case Opcode::channel:
-          (void)detail::parse_channel(rec.content);
-          break;
-        case Opcode::metadata:
-          (void)detail::parse_metadata(rec.content);
-          break;
-        case Opcode::data_end: {
-          const std::uint32_t want = detail::parse_data_end(rec.content);
-          if (want != 0) {
-            r.data_section_crc_checked = true;
-            const std::uint32_t crc = detail::crc32(m.buf.first(at));
-            if (crc != want)
-              failure("data section CRC", at, "computed " + hex32(crc) + ", DataEnd says " + hex32(want));
-          }
-          if (m.footer && m.footer->summary_start != 0 && m.footer->summary_start != pos) {
-            failure("structure", at,
-                    "summary_start " + std::to_string(m.footer->summary_start) + " is not right after DataEnd (" +
-                        std::to_string(pos) + ")");
-          }
-          ended = true;
-          break;
-        }
-        case Opcode::footer:
-          failure("structure", at, "Footer without a DataEnd record before it");
-          ended = true;
-          break;
-        default:
-          if (rec.opcode == 0 || rec.opcode < 0x80) {
-            failure("structure", at, detail::opcode_name(rec.opcode) + " is not allowed in the data section");
-            ended = true;
-          }
-          break;
+  void check_data_section() {
+    std::uint64_t pos = m.header_end;
+    RecordRef rec;
+    bool ended = false;
+    while (!ended) {
+      const RecordStatus st = detail::next_record(m.buf, pos, rec);
+      if (st != RecordStatus::ok) {
+        failure("structure", pos, st == RecordStatus::end ? "file ends without DataEnd or Footer" : "record is truncated");
+        break;
       }
-    } catch (const ParseError& e) {
-      failure("record", at, "malformed " + detail::opcode_name(rec.opcode) + ": " + e.what());
+      const std::uint64_t at = pos;
+      pos += detail::kRecordHeaderSize + rec.content.size();
+      if (rec.opcode != static_cast<std::uint8_t>(Opcode::message_index)) end_index_run();
+      try {
+        ended = check_record(rec, at, pos);
+      } catch (const ParseError& e) {
+        failure("record", at, "malformed " + detail::opcode_name(rec.opcode) + ": " + e.what());
+      }
+    }
+    end_index_run();
+  }
+
+  // The record at `at` (the next one starts at `next`); true if the data section ends here.
+  bool check_record(const RecordRef& rec, std::uint64_t at, std::uint64_t next) {
+    switch (static_cast<Opcode>(rec.opcode)) {
+      case Opcode::chunk:
+        check_chunk(rec, at, next);
+        return false;
+      case Opcode::message_index:
+        check_message_index(rec, at);
+        return false;
+      case Opcode::message: {
+        const std::uint16_t id = detail::parse_message(rec.content).channel_id;
+        ++per_channel[id];
+        ++r.channel_messages[id];
+        ++r.messages_checked;
+        return false;
+      }
+      case Opcode::attachment: {
+        bool ok = false;
+        const Attachment a = detail::parse_attachment(rec.content, &ok);
+        if (!ok) failure("attachment CRC", at, "attachment \"" + a.name + "\"");
+        return false;
+      }
+      case Opcode::schema:
+        (void)detail::parse_schema(rec.content);
+        return false;
+      case Opcode::channel:
+        (void)detail::parse_channel(rec.content);
+        return false;
+      case Opcode::metadata:
+        (void)detail::parse_metadata(rec.content);
+        return false;
+      case Opcode::data_end:
+        check_data_end(rec, at, next);
+        return true;
+      case Opcode::footer:
+        failure("structure", at, "Footer without a DataEnd record before it");
+        return true;
+      default:
+        if (rec.opcode == 0 || rec.opcode < 0x80) {
+          failure("structure", at, detail::opcode_name(rec.opcode) + " is not allowed in the data section");
+          return true;
+        }
+        return false;
     }
   }
-  end_index_run();
 
-  // Summary against what the data section holds.
-  if (m.has_summary) {
+  void check_chunk(const RecordRef& rec, std::uint64_t at, std::uint64_t next) {
+    ++r.chunks_checked;
+    last_chunk = at;
+    chunk_msgs.clear();
+    chunk_counts.clear();
+    chunk_indexed.clear();
+    const auto ch = detail::parse_chunk(rec.content);
+    chunks_found[at] = ChunkFound{detail::kRecordHeaderSize + rec.content.size(), ch};
+    auto& same = seen_chunks[{ch.uncompressed_crc, rec.content.size()}];
+    const auto original = std::find_if(same.begin(), same.end(), [&](std::uint64_t o) {
+      return std::memcmp(m.buf.data() + o, m.buf.data() + at, next - at) == 0;
+    });
+    const bool repeat = original != same.end();
+    if (repeat) {
+      ++r.duplicate_chunks;
+      failure("duplicate chunk", at, "byte-identical to the chunk @ byte " + std::to_string(*original));
+    } else {
+      same.push_back(at);
+    }
+    std::span<const std::byte> records;
+    try {
+      records = detail::chunk_records(ch, scratch);
+    } catch (const ParseError& e) {
+      failure("chunk decompression", at, e.what());
+      return;
+    }
+    bool trusted = !repeat;
+    if (ch.uncompressed_crc != 0) {
+      const std::uint32_t crc = detail::crc32(records);
+      if (crc != ch.uncompressed_crc) {
+        failure("chunk CRC", at, "computed " + hex32(crc) + ", record says " + hex32(ch.uncompressed_crc));
+        trusted = false;
+      }
+    }
+    check_chunk_messages(ch, records, at, trusted);
+  }
+
+  // The messages inside a chunk; `trusted`: counted in channel_messages.
+  void check_chunk_messages(const detail::ChunkRecord& ch, std::span<const std::byte> records, std::uint64_t at,
+                            bool trusted) {
+    std::uint64_t p = 0;
+    RecordRef in;
+    Timestamp lo = std::numeric_limits<Timestamp>::max();
+    Timestamp hi = 0;
+    for (;;) {
+      const RecordStatus s2 = detail::next_record(records, p, in);
+      if (s2 == RecordStatus::end) break;
+      if (s2 != RecordStatus::ok) {
+        failure("chunk records", at, "record at chunk byte " + std::to_string(p) + " is truncated");
+        break;
+      }
+      if (in.opcode == static_cast<std::uint8_t>(Opcode::message)) {
+        const auto msg = detail::parse_message(in.content);
+        chunk_msgs[p] = Msg{msg.channel_id, msg.log_time};
+        ++chunk_counts[msg.channel_id];
+        ++per_channel[msg.channel_id];
+        if (trusted) ++r.channel_messages[msg.channel_id];
+        ++r.messages_checked;
+        lo = std::min(lo, msg.log_time);
+        hi = std::max(hi, msg.log_time);
+      }
+      p += detail::kRecordHeaderSize + in.content.size();
+    }
+    if (!chunk_msgs.empty() && (lo != ch.message_start_time || hi != ch.message_end_time)) {
+      failure("chunk times", at,
+              "messages span [" + std::to_string(lo) + ", " + std::to_string(hi) + "], chunk says [" +
+                  std::to_string(ch.message_start_time) + ", " + std::to_string(ch.message_end_time) + "]");
+    }
+  }
+
+  void check_message_index(const RecordRef& rec, std::uint64_t at) {
+    std::vector<MessageIndexEntry> entries;
+    const std::uint16_t ch = detail::parse_message_index(rec.content, entries);
+    message_indexes_found[at] = ch;
+    in_index_run = true;
+    chunk_indexed.insert(ch);
+    if (entries.size() != chunk_counts[ch]) {
+      failure("message index", at,
+              "channel " + std::to_string(ch) + " has " + std::to_string(entries.size()) + " entries, the chunk has " +
+                  std::to_string(chunk_counts[ch]) + " messages");
+    }
+    for (const auto& e : entries) {
+      auto it = chunk_msgs.find(e.offset);
+      if (it == chunk_msgs.end() || it->second.channel != ch || it->second.log_time != e.log_time) {
+        failure("message index", at,
+                "entry (log_time " + std::to_string(e.log_time) + ", offset " + std::to_string(e.offset) +
+                    ") does not match a message of channel " + std::to_string(ch));
+        break;
+      }
+    }
+  }
+
+  void check_data_end(const RecordRef& rec, std::uint64_t at, std::uint64_t next) {
+    const std::uint32_t want = detail::parse_data_end(rec.content);
+    if (want != 0) {
+      r.data_section_crc_checked = true;
+      const std::uint32_t crc = detail::crc32(m.buf.first(at));
+      if (crc != want) failure("data section CRC", at, "computed " + hex32(crc) + ", DataEnd says " + hex32(want));
+    }
+    if (m.footer && m.footer->summary_start != 0 && m.footer->summary_start != next) {
+      failure("structure", at,
+              "summary_start " + std::to_string(m.footer->summary_start) + " is not right after DataEnd (" +
+                  std::to_string(next) + ")");
+    }
+  }
+
+  void check_chunk_indexes() {
     for (const auto& ci : m.chunk_indexes) {
       auto it = chunks_found.find(ci.chunk_start_offset);
       if (it == chunks_found.end()) {
@@ -812,29 +833,38 @@ VerifyReport Reader::verify() const {
               std::to_string(m.chunk_indexes.size()) + " ChunkIndex records for " +
                   std::to_string(chunks_found.size()) + " chunks");
     }
-    if (m.statistics) {
-      const auto& s = *m.statistics;
-      if (s.message_count != r.messages_checked) {
-        failure(
-            "statistics", m.footer->summary_start,
-            "message_count " + std::to_string(s.message_count) + ", file has " + std::to_string(r.messages_checked));
-      }
-      if (s.chunk_count != chunks_found.size()) {
+  }
+
+  void check_statistics() {
+    const auto& s = *m.statistics;
+    if (s.message_count != r.messages_checked) {
+      failure("statistics", m.footer->summary_start,
+              "message_count " + std::to_string(s.message_count) + ", file has " + std::to_string(r.messages_checked));
+    }
+    if (s.chunk_count != chunks_found.size()) {
+      failure("statistics", m.footer->summary_start,
+              "chunk_count " + std::to_string(s.chunk_count) + ", file has " + std::to_string(chunks_found.size()));
+    }
+    for (const auto& [ch, count] : per_channel) {
+      auto it = s.channel_message_counts.find(ch);
+      if (!s.channel_message_counts.empty() && (it == s.channel_message_counts.end() || it->second != count)) {
         failure("statistics", m.footer->summary_start,
-                "chunk_count " + std::to_string(s.chunk_count) + ", file has " + std::to_string(chunks_found.size()));
+                "channel " + std::to_string(ch) + " count differs from the " + std::to_string(count) +
+                    " messages in the chunks");
       }
-      for (const auto& [ch, count] : per_channel) {
-        auto it = s.channel_message_counts.find(ch);
-        if (!s.channel_message_counts.empty() && (it == s.channel_message_counts.end() || it->second != count)) {
-          failure("statistics", m.footer->summary_start,
-                  "channel " + std::to_string(ch) + " count differs from the " + std::to_string(count) +
-                      " messages in the chunks");
-        }
-      }
-      (void)messages_outside;
     }
   }
-  return r;
+};
+
+VerifyReport Reader::verify() const {
+  Impl::Verifier v(*impl_);
+  v.check_summary_present();
+  v.check_data_section();
+  if (impl_->has_summary) {
+    v.check_chunk_indexes();
+    if (impl_->statistics) v.check_statistics();
+  }
+  return std::move(v.r);
 }
 
 }  // namespace sa::mcap

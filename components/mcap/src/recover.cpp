@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstring>
 #include <map>
+#include <optional>
 #include <system_error>
 
 #include "file.hpp"
@@ -158,6 +159,237 @@ struct ChunkKey {
   auto operator<=>(const ChunkKey&) const = default;
 };
 
+// The input's own counts, trusted only when its summary CRC checks out, and its topics.
+void read_input_summary(const std::filesystem::path& in_path, RecoverReport& report) {
+  try {
+    const Reader r(in_path);
+    if (r.has_summary() && r.statistics() && r.footer() && r.footer()->summary_crc != 0) {
+      report.summary_channel_messages = r.statistics()->channel_message_counts;
+    } else {
+      report.summary_problem = r.has_summary() ? "the summary has no Statistics or no CRC" : r.summary_problem();
+    }
+    for (const auto& [id, c] : r.channels()) report.topics[id] = c.topic;
+  } catch (const Error& e) {
+    report.summary_problem = e.what();
+  }
+}
+
+// The Header record after the magic; advances `pos` past it. Nullopt if it is missing or bad.
+std::optional<Header> read_header(std::span<const std::byte> buf, std::uint64_t& pos) {
+  RecordRef rec;
+  if (detail::next_record(buf, pos, rec) != RecordStatus::ok ||
+      rec.opcode != static_cast<std::uint8_t>(Opcode::header)) {
+    return std::nullopt;
+  }
+  try {
+    Header header = detail::parse_header(rec.content);
+    pos += detail::kRecordHeaderSize + rec.content.size();
+    return header;
+  } catch (const ParseError&) {
+    return std::nullopt;
+  }
+}
+
+// The data section, record by record, into the writer: what is sound is kept, a damaged
+// chunk is dropped (with what its index says it held), the scan stops at DataEnd or at
+// damage that breaks the framing.
+class DataScan {
+ public:
+  DataScan(std::span<const std::byte> buf, const std::string& in_name, RecoverReport& report, Writer& w,
+           Rebuilder& out)
+      : buf_(buf), in_name_(in_name), report_(report), w_(w), out_(out) {}
+
+  void stop(std::uint64_t at, const std::string& why) {
+    report_.valid_end = at;
+    report_.stop_reason = detail::where(in_name_, at, why);
+  }
+
+  void run(std::uint64_t pos) {
+    RecordRef rec;
+    for (;;) {
+      if (!next_record(pos, rec)) return;
+      const std::uint64_t next = pos + detail::kRecordHeaderSize + rec.content.size();
+      const auto opcode = static_cast<Opcode>(rec.opcode);
+      if (opcode != Opcode::message_index) {
+        index_owner_ = false;
+        in_repeat_ = false;
+      }
+      bool done = false;
+      try {
+        done = record(rec, pos, next);
+      } catch (const ParseError& e) {
+        stop(pos, "malformed " + detail::opcode_name(rec.opcode) + " record: " + e.what());
+        done = true;
+      }
+      if (done) return;
+      pos = next;
+    }
+  }
+
+ private:
+  // False (with the stop recorded) if the framing ends at `pos`.
+  bool next_record(std::uint64_t pos, RecordRef& rec) {
+    const RecordStatus st = detail::next_record(buf_, pos, rec);
+    if (st == RecordStatus::end) {
+      stop(pos, "file ends without DataEnd (truncated at a record boundary)");
+      return false;
+    }
+    if (st == RecordStatus::truncated_header) {
+      stop(pos, "record header is cut off (" + std::to_string(buf_.size() - pos) + " of 9 bytes)");
+      return false;
+    }
+    if (st == RecordStatus::truncated_content) {
+      stop(pos, "record (" + detail::opcode_name(static_cast<std::uint8_t>(buf_[pos])) +
+                    ") is cut off: " + std::to_string(buf_.size() - pos - detail::kRecordHeaderSize) + " of " +
+                    std::to_string(detail::load_u64(buf_.data() + pos + 1)) + " content bytes present");
+      return false;
+    }
+    return true;
+  }
+
+  // The record at `pos` (the next one at `next`); true if the scan ends here.
+  bool record(const RecordRef& rec, std::uint64_t pos, std::uint64_t next) {
+    switch (static_cast<Opcode>(rec.opcode)) {
+      case Opcode::schema: {
+        const Schema s = detail::parse_schema(rec.content);
+        if (s.id != 0) {
+          out_.check_schema(s, {});
+          out_.commit_schema(s);
+        }
+        return false;
+      }
+      case Opcode::channel: {
+        const Channel c = detail::parse_channel(rec.content);
+        out_.check_channel(c, {}, {});
+        out_.commit_channel(c);
+        return false;
+      }
+      case Opcode::message: {
+        const auto m = detail::parse_message(rec.content);
+        if (!out_.channel_known(m.channel_id, {})) {
+          throw ParseError("Message on undefined channel id " + std::to_string(m.channel_id));
+        }
+        out_.commit_message(m);
+        return false;
+      }
+      case Opcode::chunk:
+        chunk(rec, pos, next);
+        return false;
+      case Opcode::message_index:
+        message_index(rec, next);
+        return false;
+      case Opcode::attachment:
+        attachment(rec);
+        return false;
+      case Opcode::metadata: {
+        const Metadata md = detail::parse_metadata(rec.content);
+        w_.add_metadata(md.name, md.metadata);
+        ++report_.metadata;
+        return false;
+      }
+      case Opcode::data_end:
+        data_end(rec, pos);
+        stop(next, "DataEnd reached");
+        return true;
+      default:
+        if (rec.opcode >= 0x80) return false;  // application extension record: skip
+        stop(pos, detail::opcode_name(rec.opcode) + " record where the data section should continue");
+        return true;
+    }
+  }
+
+  void chunk(const RecordRef& rec, std::uint64_t pos, std::uint64_t next) {
+    detail::ChunkRecord ch;
+    try {
+      ch = detail::parse_chunk(rec.content);
+    } catch (const ParseError& e) {
+      report_.dropped_chunks.push_back(DroppedChunk{pos, std::string("malformed Chunk: ") + e.what(), 0, 0, {}});
+      index_owner_ = true;
+      return;
+    }
+    const ChunkKey key{ch.uncompressed_crc, rec.content.size(), ch.message_start_time, ch.message_end_time};
+    auto& same = kept_[key];
+    const auto original = std::find_if(same.begin(), same.end(), [&](const auto& k) {
+      return std::memcmp(buf_.data() + k.first, buf_.data() + pos, next - pos) == 0;
+    });
+    if (original != same.end()) {
+      report_.duplicate_chunks.push_back(DuplicateChunk{pos, original->first, original->second});
+      report_.duplicate_messages += original->second;
+      repeat_ranges_.emplace_back(pos, next);
+      in_repeat_ = true;
+      return;
+    }
+    try {
+      same.emplace_back(pos, recover_chunk(ch, out_, scratch_));
+      ++report_.chunks;
+    } catch (const ParseError& e) {
+      // Framing is intact: skip it, keep what its index says it held, go on.
+      report_.dropped_chunks.push_back(DroppedChunk{pos, e.what(), ch.message_start_time, ch.message_end_time, {}});
+      index_owner_ = true;
+    }
+  }
+
+  // Rebuilt by the writer; after a dropped chunk it says what was lost.
+  void message_index(const RecordRef& rec, std::uint64_t next) {
+    if (in_repeat_) repeat_ranges_.back().second = next;
+    if (!index_owner_) return;
+    std::vector<MessageIndexEntry> entries;
+    try {
+      const std::uint16_t id = detail::parse_message_index(rec.content, entries);
+      auto& times = report_.dropped_chunks.back().index_log_times[id];
+      for (const auto& e : entries) times.push_back(e.log_time);
+    } catch (const ParseError&) {
+    }
+  }
+
+  void attachment(const RecordRef& rec) {
+    bool crc_ok = false;
+    Attachment a;
+    try {
+      a = detail::parse_attachment(rec.content, &crc_ok);
+    } catch (const ParseError&) {
+      crc_ok = false;
+    }
+    if (crc_ok) {
+      w_.add_attachment(a);
+      ++report_.attachments;
+    } else {
+      ++report_.bad_attachments;
+    }
+  }
+
+  void data_end(const RecordRef& rec, std::uint64_t pos) {
+    report_.data_end_found = true;
+    const std::uint32_t want = detail::parse_data_end(rec.content);
+    if (want == 0) return;
+    bool ok = detail::crc32(buf_.first(pos)) == want;
+    if (!ok && !repeat_ranges_.empty()) {
+      // Repeats inserted into an intact file: the rest still has the original CRC.
+      std::uint32_t crc = 0;
+      std::uint64_t from = 0;
+      for (const auto& [a, b] : repeat_ranges_) {
+        crc = detail::crc32(buf_.subspan(from, a - from), crc);
+        from = b;
+      }
+      ok = detail::crc32(buf_.subspan(from, pos - from), crc) == want;
+    }
+    report_.data_section_crc_ok = ok;
+  }
+
+  std::span<const std::byte> buf_;
+  const std::string& in_name_;
+  RecoverReport& report_;
+  Writer& w_;
+  Rebuilder& out_;
+  Bytes scratch_;
+  // Chunks kept so far by identity, for spotting repeats; input byte ranges of the
+  // repeats and their message indexes, left out of the second data CRC check.
+  std::map<ChunkKey, std::vector<std::pair<std::uint64_t, std::uint64_t>>> kept_;  // key -> (offset, messages)
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> repeat_ranges_;
+  bool index_owner_ = false;  // the next MessageIndex records belong to the last dropped chunk
+  bool in_repeat_ = false;    // MessageIndex records after a repeat extend its range
+};
+
 }  // namespace
 
 std::map<std::uint16_t, std::uint64_t> RecoverReport::missing_per_channel() const {
@@ -248,33 +480,11 @@ RecoverReport recover(const std::filesystem::path& in_path, const std::filesyste
   }
   report.closed = buf.size() >= 2 * sizeof kMagic &&
                   std::memcmp(buf.data() + buf.size() - sizeof kMagic, kMagic, sizeof kMagic) == 0;
-  // The input's own counts, trusted only when its summary CRC checks out.
-  try {
-    const Reader r(in_path);
-    if (r.has_summary() && r.statistics() && r.footer() && r.footer()->summary_crc != 0) {
-      report.summary_channel_messages = r.statistics()->channel_message_counts;
-    } else {
-      report.summary_problem = r.has_summary() ? "the summary has no Statistics or no CRC" : r.summary_problem();
-    }
-    for (const auto& [id, c] : r.channels()) report.topics[id] = c.topic;
-  } catch (const Error& e) {
-    report.summary_problem = e.what();
-  }
+  read_input_summary(in_path, report);
 
   std::uint64_t pos = sizeof kMagic;
-  RecordRef rec;
-  Header header;
-  bool header_ok = false;
-  if (detail::next_record(buf, pos, rec) == RecordStatus::ok &&
-      rec.opcode == static_cast<std::uint8_t>(Opcode::header)) {
-    try {
-      header = detail::parse_header(rec.content);
-      header_ok = true;
-      pos += detail::kRecordHeaderSize + rec.content.size();
-    } catch (const ParseError&) {
-    }
-  }
-
+  const std::optional<Header> header_read = read_header(buf, pos);
+  const Header header = header_read.value_or(Header{});
   WriterOptions wo;
   wo.profile = header.profile;
   wo.library = header.library.empty() ? "sa::mcap recover" : header.library + " (recovered by sa::mcap)";
@@ -283,171 +493,11 @@ RecoverReport recover(const std::filesystem::path& in_path, const std::filesyste
   Writer w;
   w.open(out_path, wo);
   Rebuilder out(w, out_path.string());
-  Bytes scratch;
-
-  // Chunks kept so far by identity, for spotting repeats; input byte ranges of the
-  // repeats and their message indexes, left out of the second data CRC check.
-  std::map<ChunkKey, std::vector<std::pair<std::uint64_t, std::uint64_t>>> kept;  // key -> (offset, messages)
-  std::vector<std::pair<std::uint64_t, std::uint64_t>> repeat_ranges;
-  bool index_owner = false;  // the next MessageIndex records belong to the last dropped chunk
-  bool in_repeat = false;               // MessageIndex records after a repeat extend its range
-
-  auto stop = [&](std::uint64_t at, const std::string& why) {
-    report.valid_end = at;
-    report.stop_reason = detail::where(in_name, at, why);
-  };
-
-  if (!header_ok) {
-    stop(pos, "Header record is missing, truncated or malformed");
+  DataScan scan(buf, in_name, report, w, out);
+  if (!header_read) {
+    scan.stop(pos, "Header record is missing, truncated or malformed");
   } else {
-    for (;;) {
-      const RecordStatus st = detail::next_record(buf, pos, rec);
-      if (st == RecordStatus::end) {
-        stop(pos, "file ends without DataEnd (truncated at a record boundary)");
-        break;
-      }
-      if (st == RecordStatus::truncated_header) {
-        stop(pos, "record header is cut off (" + std::to_string(buf.size() - pos) + " of 9 bytes)");
-        break;
-      }
-      if (st == RecordStatus::truncated_content) {
-        stop(pos, "record (" + detail::opcode_name(static_cast<std::uint8_t>(buf[pos])) +
-                      ") is cut off: " + std::to_string(buf.size() - pos - detail::kRecordHeaderSize) + " of " +
-                      std::to_string(detail::load_u64(buf.data() + pos + 1)) + " content bytes present");
-        break;
-      }
-      const std::uint64_t next = pos + detail::kRecordHeaderSize + rec.content.size();
-      const auto opcode = static_cast<Opcode>(rec.opcode);
-      if (opcode != Opcode::message_index) {
-        index_owner = false;
-        in_repeat = false;
-      }
-      bool done = false;
-      try {
-        switch (opcode) {
-          case Opcode::schema: {
-            const Schema s = detail::parse_schema(rec.content);
-            if (s.id != 0) {
-              out.check_schema(s, {});
-              out.commit_schema(s);
-            }
-            break;
-          }
-          case Opcode::channel: {
-            const Channel c = detail::parse_channel(rec.content);
-            out.check_channel(c, {}, {});
-            out.commit_channel(c);
-            break;
-          }
-          case Opcode::message: {
-            const auto m = detail::parse_message(rec.content);
-            if (!out.channel_known(m.channel_id, {})) {
-              throw ParseError("Message on undefined channel id " + std::to_string(m.channel_id));
-            }
-            out.commit_message(m);
-            break;
-          }
-          case Opcode::chunk: {
-            detail::ChunkRecord ch;
-            try {
-              ch = detail::parse_chunk(rec.content);
-            } catch (const ParseError& e) {
-              report.dropped_chunks.push_back(DroppedChunk{pos, std::string("malformed Chunk: ") + e.what(), 0, 0, {}});
-              index_owner = true;
-              break;
-            }
-            const ChunkKey key{ch.uncompressed_crc, rec.content.size(), ch.message_start_time, ch.message_end_time};
-            auto& same = kept[key];
-            const auto original = std::find_if(same.begin(), same.end(), [&](const auto& k) {
-              return std::memcmp(buf.data() + k.first, buf.data() + pos, next - pos) == 0;
-            });
-            if (original != same.end()) {
-              report.duplicate_chunks.push_back(DuplicateChunk{pos, original->first, original->second});
-              report.duplicate_messages += original->second;
-              repeat_ranges.emplace_back(pos, next);
-              in_repeat = true;
-              break;
-            }
-            try {
-              same.emplace_back(pos, recover_chunk(ch, out, scratch));
-              ++report.chunks;
-            } catch (const ParseError& e) {
-              // Framing is intact: skip it, keep what its index says it held, go on.
-              report.dropped_chunks.push_back(
-                  DroppedChunk{pos, e.what(), ch.message_start_time, ch.message_end_time, {}});
-              index_owner = true;
-            }
-            break;
-          }
-          case Opcode::message_index:
-            // Rebuilt by the writer; after a dropped chunk it says what was lost.
-            if (in_repeat) repeat_ranges.back().second = next;
-            if (index_owner) {
-              std::vector<MessageIndexEntry> entries;
-              try {
-                const std::uint16_t id = detail::parse_message_index(rec.content, entries);
-                auto& times = report.dropped_chunks.back().index_log_times[id];
-                for (const auto& e : entries) times.push_back(e.log_time);
-              } catch (const ParseError&) {
-              }
-            }
-            break;
-          case Opcode::attachment: {
-            bool crc_ok = false;
-            Attachment a;
-            try {
-              a = detail::parse_attachment(rec.content, &crc_ok);
-            } catch (const ParseError&) {
-              crc_ok = false;
-            }
-            if (crc_ok) {
-              w.add_attachment(a);
-              ++report.attachments;
-            } else {
-              ++report.bad_attachments;
-            }
-            break;
-          }
-          case Opcode::metadata: {
-            const Metadata md = detail::parse_metadata(rec.content);
-            w.add_metadata(md.name, md.metadata);
-            ++report.metadata;
-            break;
-          }
-          case Opcode::data_end: {
-            report.data_end_found = true;
-            const std::uint32_t want = detail::parse_data_end(rec.content);
-            if (want != 0) {
-              bool ok = detail::crc32(buf.first(pos)) == want;
-              if (!ok && !repeat_ranges.empty()) {
-                // Repeats inserted into an intact file: the rest still has the original CRC.
-                std::uint32_t crc = 0;
-                std::uint64_t from = 0;
-                for (const auto& [a, b] : repeat_ranges) {
-                  crc = detail::crc32(buf.subspan(from, a - from), crc);
-                  from = b;
-                }
-                ok = detail::crc32(buf.subspan(from, pos - from), crc) == want;
-              }
-              report.data_section_crc_ok = ok;
-            }
-            stop(next, "DataEnd reached");
-            done = true;
-            break;
-          }
-          default:
-            if (rec.opcode >= 0x80) break;  // application extension record: skip
-            stop(pos, detail::opcode_name(rec.opcode) + " record where the data section should continue");
-            done = true;
-            break;
-        }
-      } catch (const ParseError& e) {
-        stop(pos, "malformed " + detail::opcode_name(rec.opcode) + " record: " + e.what());
-        done = true;
-      }
-      if (done) break;
-      pos = next;
-    }
+    scan.run(pos);
   }
 
   const Statistics s = w.statistics();
