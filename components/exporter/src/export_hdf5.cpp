@@ -165,54 +165,51 @@ void write_root_attributes(hid_t f, const fs::path& src, const logger::Recording
   h5::attr_string(f, "phase_names", "free,surface,rim,inserting,jammed,inserted");
 }
 
-void write_episode(hid_t file, const std::string& name, const logger::EpisodeSummary& e, EpisodeData& d,
-                   int deflate, EpisodeExport& rep) {
-  for (Stream* s : {&d.joint_state, &d.ee_pose, &d.ee_wrench, &d.actions, &d.eta, &d.f_ff, &d.contact}) s->sort();
-  for (auto& [cam, c] : d.cameras) {
-    std::stable_sort(c.frames.begin(), c.frames.end(), [](const Image& a, const Image& b) { return a.t < b.t; });
-  }
-  h5::Id g = h5::create_group(file, name);
-  write_episode_attributes(g.get(), e, d);
-  const std::vector<int64_t> ticks = d.joint_state.stamps();
+// Writes one episode's groups; `align` holds, per stream, the row latest at each control tick.
+struct EpisodeWriter {
+  EpisodeData& d;
+  int deflate;
+  EpisodeExport& rep;
+  std::vector<int64_t> ticks;  // the control clock: follower joint state stamps
+  h5::Id align_g;
 
-  h5::Id obs = h5::create_group(g.get(), "observations");
-  const size_t n = d.joint_state.rows.size();
-  describe(h5::write_f64(obs.get(), "joint_positions", d.joint_state.columns(0, 7), n, 7, deflate).get(),
-           {"rad", "", "follower joint positions q (sa/follower/joint_state)"});
-  describe(h5::write_f64(obs.get(), "joint_velocities", d.joint_state.columns(7, 7), n, 7, deflate).get(),
-           {"rad/s", "", "follower joint velocities dq"});
-  describe(h5::write_f64(obs.get(), "tau_ext", d.joint_state.columns(14, 7), n, 7, deflate).get(),
-           {"Nm", "", "estimated external joint torques"});
-  describe(h5::write_i64(obs.get(), "timestamps_ns", ticks, deflate).get(),
-           {"ns", "", "capture stamps of the follower joint state: the 1 kHz control clock"});
-  const size_t np = d.ee_pose.rows.size();
-  describe(h5::write_f64(obs.get(), "ee_position", d.ee_pose.columns(0, 3), np, 3, deflate).get(),
-           {"m", "O", "EE (peg tip) position in the base frame (sa/follower/ee_pose)"});
-  describe(h5::write_f64(obs.get(), "ee_quaternion_xyzw", d.ee_pose.columns(3, 4), np, 4, deflate).get(),
-           {"1", "O", "EE orientation in the base frame, quaternion (x, y, z, w)"});
-  describe(h5::write_f64(obs.get(), "ee_velocity", d.ee_pose.columns(7, 6), np, 6, deflate).get(),
-           {"m/s, rad/s", "O", "EE spatial velocity (v, w) expressed in O"});
-  describe(h5::write_i64(obs.get(), "ee_pose_timestamps_ns", d.ee_pose.stamps(), deflate).get(),
-           {"ns", "", "capture stamps of ee_position / ee_quaternion_xyzw / ee_velocity"});
-  const size_t nw = d.ee_wrench.rows.size();
-  describe(h5::write_f64(obs.get(), "ee_wrench", d.ee_wrench.columns(0, 6), nw, 6, deflate).get(),
-           {"N, Nm", "EE", "external wrench on the EE (fx, fy, fz, mx, my, mz), EE frame (sa/follower/ee_wrench)"});
-  describe(h5::write_i64(obs.get(), "ee_wrench_timestamps_ns", d.ee_wrench.stamps(), deflate).get(),
-           {"ns", "", "capture stamps of ee_wrench"});
-  rep.samples["joint_state"] = n;
-  rep.samples["ee_pose"] = np;
-  rep.samples["ee_wrench"] = nw;
-
-  h5::Id align_g = h5::create_group(g.get(), "align");
-  auto write_align = [&](const std::string& stream, const std::vector<int64_t>& stamps) {
+  void write_align(const std::string& stream, const std::vector<int64_t>& stamps) {
     describe(h5::write_i64(align_g.get(), stream, align(ticks, stamps), deflate).get(),
              {"index", "", "per control tick: row of this stream latest at or before the tick's stamp, -1 if none"});
-  };
-  write_align("ee_pose", d.ee_pose.stamps());
-  write_align("ee_wrench", d.ee_wrench.stamps());
+  }
 
-  if (!d.cameras.empty()) {
-    h5::Id images = h5::create_group(obs.get(), "images");
+  void observations(hid_t obs) {
+    const size_t n = d.joint_state.rows.size();
+    describe(h5::write_f64(obs, "joint_positions", d.joint_state.columns(0, 7), n, 7, deflate).get(),
+             {"rad", "", "follower joint positions q (sa/follower/joint_state)"});
+    describe(h5::write_f64(obs, "joint_velocities", d.joint_state.columns(7, 7), n, 7, deflate).get(),
+             {"rad/s", "", "follower joint velocities dq"});
+    describe(h5::write_f64(obs, "tau_ext", d.joint_state.columns(14, 7), n, 7, deflate).get(),
+             {"Nm", "", "estimated external joint torques"});
+    describe(h5::write_i64(obs, "timestamps_ns", ticks, deflate).get(),
+             {"ns", "", "capture stamps of the follower joint state: the 1 kHz control clock"});
+    const size_t np = d.ee_pose.rows.size();
+    describe(h5::write_f64(obs, "ee_position", d.ee_pose.columns(0, 3), np, 3, deflate).get(),
+             {"m", "O", "EE (peg tip) position in the base frame (sa/follower/ee_pose)"});
+    describe(h5::write_f64(obs, "ee_quaternion_xyzw", d.ee_pose.columns(3, 4), np, 4, deflate).get(),
+             {"1", "O", "EE orientation in the base frame, quaternion (x, y, z, w)"});
+    describe(h5::write_f64(obs, "ee_velocity", d.ee_pose.columns(7, 6), np, 6, deflate).get(),
+             {"m/s, rad/s", "O", "EE spatial velocity (v, w) expressed in O"});
+    describe(h5::write_i64(obs, "ee_pose_timestamps_ns", d.ee_pose.stamps(), deflate).get(),
+             {"ns", "", "capture stamps of ee_position / ee_quaternion_xyzw / ee_velocity"});
+    const size_t nw = d.ee_wrench.rows.size();
+    describe(h5::write_f64(obs, "ee_wrench", d.ee_wrench.columns(0, 6), nw, 6, deflate).get(),
+             {"N, Nm", "EE", "external wrench on the EE (fx, fy, fz, mx, my, mz), EE frame (sa/follower/ee_wrench)"});
+    describe(h5::write_i64(obs, "ee_wrench_timestamps_ns", d.ee_wrench.stamps(), deflate).get(),
+             {"ns", "", "capture stamps of ee_wrench"});
+    rep.samples["joint_state"] = n;
+    rep.samples["ee_pose"] = np;
+    rep.samples["ee_wrench"] = nw;
+  }
+
+  void images(hid_t obs) {
+    if (d.cameras.empty()) return;
+    h5::Id images = h5::create_group(obs, "images");
     for (auto& [cam, c] : d.cameras) {
       h5::Id cg = h5::create_group(images.get(), cam);
       std::vector<std::vector<uint8_t>> data;
@@ -237,56 +234,84 @@ void write_episode(hid_t file, const std::string& name, const logger::EpisodeSum
     }
   }
 
-  h5::Id act = h5::create_group(g.get(), "actions");
-  const size_t na = d.actions.rows.size();
-  describe(h5::write_f64(act.get(), "joint_positions", d.actions.columns(0, 7), na, 7, deflate).get(),
-           {"rad", "", "leader joint positions: the follower's setpoint (sa/leader/joint_state)"});
-  describe(h5::write_f64(act.get(), "joint_velocities", d.actions.columns(7, 7), na, 7, deflate).get(),
-           {"rad/s", "", "leader joint velocities"});
-  describe(h5::write_i64(act.get(), "timestamps_ns", d.actions.stamps(), deflate).get(),
-           {"ns", "", "capture stamps of the leader joint state"});
-  write_align("actions", d.actions.stamps());
-  rep.samples["actions"] = na;
+  void actions(hid_t g) {
+    h5::Id act = h5::create_group(g, "actions");
+    const size_t na = d.actions.rows.size();
+    describe(h5::write_f64(act.get(), "joint_positions", d.actions.columns(0, 7), na, 7, deflate).get(),
+             {"rad", "", "leader joint positions: the follower's setpoint (sa/leader/joint_state)"});
+    describe(h5::write_f64(act.get(), "joint_velocities", d.actions.columns(7, 7), na, 7, deflate).get(),
+             {"rad/s", "", "leader joint velocities"});
+    describe(h5::write_i64(act.get(), "timestamps_ns", d.actions.stamps(), deflate).get(),
+             {"ns", "", "capture stamps of the leader joint state"});
+    write_align("actions", d.actions.stamps());
+    rep.samples["actions"] = na;
+  }
 
-  h5::Id sa_g = h5::create_group(g.get(), "shared_autonomy");
-  const size_t ne = d.eta.rows.size();
-  describe(h5::write_f64(sa_g.get(), "eta", d.eta.columns(0, 1), ne, 0, deflate).get(),
-           {"1", "", "autonomy level eta (0 operator only .. 1 skill fully on) (sa/shared/autonomy)"});
-  {
-    std::vector<std::string> skill;
-    for (const auto& r : d.eta.rows) skill.push_back(d.skill[static_cast<size_t>(r.v[1])]);
-    describe(h5::write_strings(sa_g.get(), "skill", skill).get(), {"", "", "active skill name per eta sample"});
+  // eta with its skill, f_ff, and the contact state.
+  void shared_autonomy(hid_t g) {
+    h5::Id sa_g = h5::create_group(g, "shared_autonomy");
+    const size_t ne = d.eta.rows.size();
+    describe(h5::write_f64(sa_g.get(), "eta", d.eta.columns(0, 1), ne, 0, deflate).get(),
+             {"1", "", "autonomy level eta (0 operator only .. 1 skill fully on) (sa/shared/autonomy)"});
+    {
+      std::vector<std::string> skill;
+      for (const auto& r : d.eta.rows) skill.push_back(d.skill[static_cast<size_t>(r.v[1])]);
+      describe(h5::write_strings(sa_g.get(), "skill", skill).get(), {"", "", "active skill name per eta sample"});
+    }
+    describe(h5::write_i64(sa_g.get(), "eta_timestamps_ns", d.eta.stamps(), deflate).get(),
+             {"ns", "", "capture stamps of eta / skill"});
+    const size_t nf = d.f_ff.rows.size();
+    describe(h5::write_f64(sa_g.get(), "f_ff", d.f_ff.columns(0, 6), nf, 6, deflate).get(),
+             {"N, Nm", "EE", "skill feed-forward wrench (fx, fy, fz, mx, my, mz), EE frame (sa/skill/wrench)"});
+    describe(h5::write_i64(sa_g.get(), "f_ff_timestamps_ns", d.f_ff.stamps(), deflate).get(),
+             {"ns", "", "capture stamps of f_ff"});
+    contact(sa_g.get());
+    write_align("eta", d.eta.stamps());
+    write_align("f_ff", d.f_ff.stamps());
+    write_align("phase", d.contact.stamps());
+    rep.samples["eta"] = ne;
+    rep.samples["f_ff"] = nf;
+    rep.samples["phase"] = d.contact.rows.size();
   }
-  describe(h5::write_i64(sa_g.get(), "eta_timestamps_ns", d.eta.stamps(), deflate).get(),
-           {"ns", "", "capture stamps of eta / skill"});
-  const size_t nf = d.f_ff.rows.size();
-  describe(h5::write_f64(sa_g.get(), "f_ff", d.f_ff.columns(0, 6), nf, 6, deflate).get(),
-           {"N, Nm", "EE", "skill feed-forward wrench (fx, fy, fz, mx, my, mz), EE frame (sa/skill/wrench)"});
-  describe(h5::write_i64(sa_g.get(), "f_ff_timestamps_ns", d.f_ff.stamps(), deflate).get(),
-           {"ns", "", "capture stamps of f_ff"});
-  const size_t nc = d.contact.rows.size();
-  {
-    std::vector<int32_t> phase;
-    for (const auto& r : d.contact.rows) phase.push_back(static_cast<int32_t>(r.v[0]));
-    h5::Id ds = h5::write_i32(sa_g.get(), "phase", phase, deflate);
-    describe(ds.get(), {"enum", "", "contact phase (sa/shared/contact_state): see phase_names"});
-    h5::attr_string(ds.get(), "phase_names", "free,surface,rim,inserting,jammed,inserted");
+
+  void contact(hid_t sa_g) {
+    const size_t nc = d.contact.rows.size();
+    {
+      std::vector<int32_t> phase;
+      for (const auto& r : d.contact.rows) phase.push_back(static_cast<int32_t>(r.v[0]));
+      h5::Id ds = h5::write_i32(sa_g, "phase", phase, deflate);
+      describe(ds.get(), {"enum", "", "contact phase (sa/shared/contact_state): see phase_names"});
+      h5::attr_string(ds.get(), "phase_names", "free,surface,rim,inserting,jammed,inserted");
+    }
+    describe(h5::write_f64(sa_g, "lateral_force", d.contact.columns(1, 1), nc, 0, deflate).get(),
+             {"N", "EE", "lateral contact force ||f_xy|| in the EE frame"});
+    describe(h5::write_f64(sa_g, "axial_force", d.contact.columns(2, 1), nc, 0, deflate).get(),
+             {"N", "EE", "axial force pressing the peg in"});
+    describe(h5::write_f64(sa_g, "depth", d.contact.columns(3, 1), nc, 0, deflate).get(),
+             {"m", "", "estimated insertion depth below the hole's top surface"});
+    describe(h5::write_i64(sa_g, "phase_timestamps_ns", d.contact.stamps(), deflate).get(),
+             {"ns", "", "capture stamps of phase / lateral_force / axial_force / depth"});
   }
-  describe(h5::write_f64(sa_g.get(), "lateral_force", d.contact.columns(1, 1), nc, 0, deflate).get(),
-           {"N", "EE", "lateral contact force ||f_xy|| in the EE frame"});
-  describe(h5::write_f64(sa_g.get(), "axial_force", d.contact.columns(2, 1), nc, 0, deflate).get(),
-           {"N", "EE", "axial force pressing the peg in"});
-  describe(h5::write_f64(sa_g.get(), "depth", d.contact.columns(3, 1), nc, 0, deflate).get(),
-           {"m", "", "estimated insertion depth below the hole's top surface"});
-  describe(h5::write_i64(sa_g.get(), "phase_timestamps_ns", d.contact.stamps(), deflate).get(),
-           {"ns", "", "capture stamps of phase / lateral_force / axial_force / depth"});
-  write_align("eta", d.eta.stamps());
-  write_align("f_ff", d.f_ff.stamps());
-  write_align("phase", d.contact.stamps());
-  rep.samples["eta"] = ne;
-  rep.samples["f_ff"] = nf;
-  rep.samples["phase"] = nc;
-  rep.control_ticks = n;
+};
+
+void write_episode(hid_t file, const std::string& name, const logger::EpisodeSummary& e, EpisodeData& d,
+                   int deflate, EpisodeExport& rep) {
+  for (Stream* s : {&d.joint_state, &d.ee_pose, &d.ee_wrench, &d.actions, &d.eta, &d.f_ff, &d.contact}) s->sort();
+  for (auto& [cam, c] : d.cameras) {
+    std::stable_sort(c.frames.begin(), c.frames.end(), [](const Image& a, const Image& b) { return a.t < b.t; });
+  }
+  h5::Id g = h5::create_group(file, name);
+  write_episode_attributes(g.get(), e, d);
+  EpisodeWriter w{d, deflate, rep, d.joint_state.stamps(), {}};
+  h5::Id obs = h5::create_group(g.get(), "observations");
+  w.observations(obs.get());
+  w.align_g = h5::create_group(g.get(), "align");
+  w.write_align("ee_pose", d.ee_pose.stamps());
+  w.write_align("ee_wrench", d.ee_wrench.stamps());
+  w.images(obs.get());
+  w.actions(g.get());
+  w.shared_autonomy(g.get());
+  rep.control_ticks = d.joint_state.rows.size();
 }
 
 template <class T>
@@ -344,6 +369,130 @@ class TempOutput {
 
  private:
   fs::path out_, path_;
+};
+
+// The episodes to export: those in the recording's index that options.episodes names
+// (all when it names none), or the whole recording as episode 0 when it has no index.
+std::vector<logger::EpisodeSummary> select_episodes(const logger::RecordingSummary& sum, const fs::path& mcap_path,
+                                                    const ExportOptions& options, ExportReport& rep) {
+  std::vector<logger::EpisodeSummary> episodes = sum.episodes;
+  if (episodes.empty()) {
+    if (!options.whole_if_no_episodes) throw ConfigError(mcap_path.string() + ": no episodes in the recording");
+    logger::EpisodeSummary whole;
+    whole.index = 0;
+    whole.start_ns = sum.start_ns;
+    whole.end_ns = sum.end_ns;
+    whole.meta = {{"index", "0"}, {"whole_recording", "true"}, {"health", "unknown (no episode index)"}};
+    episodes.push_back(whole);
+    rep.warnings.push_back("no episode index in the recording: exported the whole recording as episode 0");
+  }
+  if (options.episodes.empty()) return episodes;
+  std::vector<logger::EpisodeSummary> chosen;
+  for (uint32_t want : options.episodes) {
+    auto it = std::find_if(episodes.begin(), episodes.end(), [&](const auto& e) { return e.index == want; });
+    if (it == episodes.end()) {
+      std::string have;
+      for (const auto& e : episodes) have += (have.empty() ? "" : ", ") + std::to_string(e.index);
+      throw ConfigError("episode " + std::to_string(want) + " is not in " + mcap_path.string() +
+                        " (episodes: " + (have.empty() ? "none" : have) + ")");
+    }
+    chosen.push_back(*it);
+  }
+  return chosen;
+}
+
+// Decodes an episode's samples into EpisodeData, counting those it cannot decode.
+struct EpisodeReader {
+  const std::string t_follower = dds::topics::follower_joint_state().name;
+  const std::string t_pose = dds::topics::follower_ee_pose().name;
+  const std::string t_wrench = dds::topics::follower_ee_wrench().name;
+  const std::string t_leader = dds::topics::leader_joint_state().name;
+  const std::string t_eta = dds::topics::autonomy_level().name;
+  const std::string t_fff = dds::topics::skill_wrench().name;
+  const std::string t_contact = dds::topics::contact_state().name;
+  logger::SampleCodec codec;
+  bool images = false;
+
+  EpisodeData read(mcap::Reader& reader, const logger::EpisodeSummary& e, ExportReport& rep) {
+    EpisodeData d;
+    mcap::ReadOptions ro;
+    ro.order = mcap::ReadOrder::log_time;
+    ro.start_time = e.start_ns;
+    ro.end_time = e.end_ns;
+    reader.read_messages(ro, [&](const mcap::MessageView& m) {
+      if (!add(m.channel->topic, m.data, d)) ++rep.undecodable;
+      return true;
+    });
+    // A camera seen only through its frame infos has no images to write.
+    for (auto it = d.cameras.begin(); it != d.cameras.end();) {
+      it = it->second.frames.empty() ? d.cameras.erase(it) : std::next(it);
+    }
+    return d;
+  }
+
+  // False if the sample of a known topic does not decode.
+  bool add(const std::string& topic, std::span<const std::byte> data, EpisodeData& d) {
+    if (topic == t_follower || topic == t_leader) {
+      sa_msg_JointState s;
+      if (!decode(codec, &sa_msg_JointState_desc, data, s)) return false;
+      if (topic == t_follower) {
+        d.joint_state.add(s.header.stamp_ns, {span_of(s.q, 7), span_of(s.dq, 7), span_of(s.tau_ext, 7)});
+      } else {
+        d.actions.add(s.header.stamp_ns, {span_of(s.q, 7), span_of(s.dq, 7)});
+      }
+    } else if (topic == t_pose) {
+      sa_msg_EePose s;
+      if (!decode(codec, &sa_msg_EePose_desc, data, s)) return false;
+      d.ee_pose.add(s.header.stamp_ns, {span_of(s.position, 3), span_of(s.quaternion, 4), span_of(s.velocity, 6)});
+    } else if (topic == t_wrench || topic == t_fff) {
+      sa_msg_Wrench s;
+      if (!decode(codec, &sa_msg_Wrench_desc, data, s)) return false;
+      (topic == t_wrench ? d.ee_wrench : d.f_ff).add(s.header.stamp_ns, {span_of(s.force, 3), span_of(s.torque, 3)});
+    } else if (topic == t_eta) {
+      sa_msg_AutonomyLevel s;
+      if (!decode(codec, &sa_msg_AutonomyLevel_desc, data, s)) return false;
+      const double skill_row = static_cast<double>(d.skill.size());
+      d.skill.emplace_back(s.skill);
+      const double v[2] = {s.eta, skill_row};
+      d.eta.add(s.header.stamp_ns, {span_of(v, 2)});
+    } else if (topic == t_contact) {
+      sa_msg_ContactState s;
+      if (!decode(codec, &sa_msg_ContactState_desc, data, s)) return false;
+      const double v[4] = {static_cast<double>(s.phase), s.lateral_force, s.axial_force, s.depth};
+      d.contact.add(s.header.stamp_ns, {span_of(v, 4)});
+    } else if (images) {
+      return add_camera(topic, data, d);
+    }
+    return true;
+  }
+
+  bool add_camera(const std::string& topic, std::span<const std::byte> data, EpisodeData& d) {
+    const dds::TopicInfo* info = dds::find_topic(topic);
+    if (info == nullptr) return true;
+    if (info->id == "camera_image") {
+      foxglove_CompressedImage img;
+      const bool ok = decode(codec, &foxglove_CompressedImage_desc, data, img);
+      if (ok) {
+        Image f;
+        f.t = static_cast<int64_t>(img.timestamp.sec) * 1'000'000'000 + img.timestamp.nsec;
+        f.data.assign(img.data._buffer, img.data._buffer + img.data._length);
+        f.format = img.format ? img.format : "";
+        d.cameras[*dds::template_argument(*info, topic)].frames.push_back(std::move(f));
+      }
+      dds_sample_free(&img, &foxglove_CompressedImage_desc, DDS_FREE_CONTENTS);
+      return ok;
+    }
+    if (info->id == "camera_frame_info") {
+      sa_msg_CameraFrameInfo s;
+      if (!decode(codec, &sa_msg_CameraFrameInfo_desc, data, s)) return false;
+      auto& c = d.cameras[*dds::template_argument(*info, topic)];
+      if (c.width == 0) {
+        c.width = s.width;
+        c.height = s.height;
+      }
+    }
+    return true;
+  }
 };
 
 }  // namespace
@@ -410,121 +559,23 @@ ExportReport export_hdf5(const fs::path& mcap_path, const fs::path& h5_path, con
     throw RuntimeError(mcap_path.string() + ": no valid summary (" + sum.summary_problem +
                        "); run `sa recording recover " + mcap_path.string() + "` first");
   }
-  std::vector<logger::EpisodeSummary> episodes = sum.episodes;
-  if (episodes.empty()) {
-    if (!options.whole_if_no_episodes) throw ConfigError(mcap_path.string() + ": no episodes in the recording");
-    logger::EpisodeSummary whole;
-    whole.index = 0;
-    whole.start_ns = sum.start_ns;
-    whole.end_ns = sum.end_ns;
-    whole.meta = {{"index", "0"}, {"whole_recording", "true"}, {"health", "unknown (no episode index)"}};
-    episodes.push_back(whole);
-    rep.warnings.push_back("no episode index in the recording: exported the whole recording as episode 0");
-  }
-  if (!options.episodes.empty()) {
-    std::vector<logger::EpisodeSummary> chosen;
-    for (uint32_t want : options.episodes) {
-      auto it = std::find_if(episodes.begin(), episodes.end(), [&](const auto& e) { return e.index == want; });
-      if (it == episodes.end()) {
-        std::string have;
-        for (const auto& e : episodes) have += (have.empty() ? "" : ", ") + std::to_string(e.index);
-        throw ConfigError("episode " + std::to_string(want) + " is not in " + mcap_path.string() +
-                          " (episodes: " + (have.empty() ? "none" : have) + ")");
-      }
-      chosen.push_back(*it);
-    }
-    episodes = std::move(chosen);
-  }
+  const std::vector<logger::EpisodeSummary> episodes = select_episodes(sum, mcap_path, options, rep);
 
-  const std::string t_follower = dds::topics::follower_joint_state().name;
-  const std::string t_pose = dds::topics::follower_ee_pose().name;
-  const std::string t_wrench = dds::topics::follower_ee_wrench().name;
-  const std::string t_leader = dds::topics::leader_joint_state().name;
-  const std::string t_eta = dds::topics::autonomy_level().name;
-  const std::string t_fff = dds::topics::skill_wrench().name;
-  const std::string t_contact = dds::topics::contact_state().name;
-
-  logger::SampleCodec codec;
+  EpisodeReader episode_reader;
+  episode_reader.images = options.images;
   mcap::Reader reader(mcap_path);
   TempOutput tmp(h5_path);
   {
     h5::Id file = h5::create_file(tmp.path().string());
     write_root_attributes(file.get(), mcap_path, sum);
     for (const auto& e : episodes) {
-      EpisodeData d;
-      mcap::ReadOptions ro;
-      ro.order = mcap::ReadOrder::log_time;
-      ro.start_time = e.start_ns;
-      ro.end_time = e.end_ns;
-      reader.read_messages(ro, [&](const mcap::MessageView& m) {
-        const std::string& topic = m.channel->topic;
-        const auto data = m.data;
-        if (topic == t_follower || topic == t_leader) {
-          sa_msg_JointState s;
-          if (!decode(codec, &sa_msg_JointState_desc, data, s)) return ++rep.undecodable, true;
-          if (topic == t_follower) {
-            d.joint_state.add(s.header.stamp_ns, {span_of(s.q, 7), span_of(s.dq, 7), span_of(s.tau_ext, 7)});
-          } else {
-            d.actions.add(s.header.stamp_ns, {span_of(s.q, 7), span_of(s.dq, 7)});
-          }
-        } else if (topic == t_pose) {
-          sa_msg_EePose s;
-          if (!decode(codec, &sa_msg_EePose_desc, data, s)) return ++rep.undecodable, true;
-          d.ee_pose.add(s.header.stamp_ns, {span_of(s.position, 3), span_of(s.quaternion, 4), span_of(s.velocity, 6)});
-        } else if (topic == t_wrench || topic == t_fff) {
-          sa_msg_Wrench s;
-          if (!decode(codec, &sa_msg_Wrench_desc, data, s)) return ++rep.undecodable, true;
-          (topic == t_wrench ? d.ee_wrench : d.f_ff).add(s.header.stamp_ns, {span_of(s.force, 3), span_of(s.torque, 3)});
-        } else if (topic == t_eta) {
-          sa_msg_AutonomyLevel s;
-          if (!decode(codec, &sa_msg_AutonomyLevel_desc, data, s)) return ++rep.undecodable, true;
-          const double skill_row = static_cast<double>(d.skill.size());
-          d.skill.emplace_back(s.skill);
-          const double v[2] = {s.eta, skill_row};
-          d.eta.add(s.header.stamp_ns, {span_of(v, 2)});
-        } else if (topic == t_contact) {
-          sa_msg_ContactState s;
-          if (!decode(codec, &sa_msg_ContactState_desc, data, s)) return ++rep.undecodable, true;
-          const double v[4] = {static_cast<double>(s.phase), s.lateral_force, s.axial_force, s.depth};
-          d.contact.add(s.header.stamp_ns, {span_of(v, 4)});
-        } else if (options.images) {
-          const dds::TopicInfo* info = dds::find_topic(topic);
-          if (info == nullptr) return true;
-          if (info->id == "camera_image") {
-            foxglove_CompressedImage img;
-            const bool ok = decode(codec, &foxglove_CompressedImage_desc, data, img);
-            if (ok) {
-              Image f;
-              f.t = static_cast<int64_t>(img.timestamp.sec) * 1'000'000'000 + img.timestamp.nsec;
-              f.data.assign(img.data._buffer, img.data._buffer + img.data._length);
-              f.format = img.format ? img.format : "";
-              d.cameras[*dds::template_argument(*info, topic)].frames.push_back(std::move(f));
-            } else {
-              ++rep.undecodable;
-            }
-            dds_sample_free(&img, &foxglove_CompressedImage_desc, DDS_FREE_CONTENTS);
-          } else if (info->id == "camera_frame_info") {
-            sa_msg_CameraFrameInfo s;
-            if (!decode(codec, &sa_msg_CameraFrameInfo_desc, data, s)) return ++rep.undecodable, true;
-            auto& c = d.cameras[*dds::template_argument(*info, topic)];
-            if (c.width == 0) {
-              c.width = s.width;
-              c.height = s.height;
-            }
-          }
-        }
-        return true;
-      });
-      // A camera seen only through its frame infos has no images to write.
-      for (auto it = d.cameras.begin(); it != d.cameras.end();) {
-        it = it->second.frames.empty() ? d.cameras.erase(it) : std::next(it);
-      }
+      EpisodeData d = episode_reader.read(reader, e, rep);
       EpisodeExport ex;
       ex.index = e.index;
       ex.group = "/episode_" + std::to_string(e.index);
       ex.duration_s = e.end_ns > e.start_ns ? static_cast<double>(e.end_ns - e.start_ns) * 1e-9 : 0.0;
       if (d.joint_state.rows.empty()) {
-        rep.warnings.push_back("episode " + std::to_string(e.index) + ": no " + t_follower +
+        rep.warnings.push_back("episode " + std::to_string(e.index) + ": no " + episode_reader.t_follower +
                                " samples (align/ is empty)");
       }
       write_episode(file.get(), ex.group.substr(1), e, d, options.deflate, ex);
