@@ -127,87 +127,16 @@ class CameraRelayNode final : public runtime::Component {
     device_timeout_ns_ = s_to_ns(timeout_s);
     geometry_ = scene_geometry(task::load_task(task_name));
 
-    std::vector<CameraSpec> specs;
     const YAML::Node list = p.raw("cameras");
     if (!enabled_) {
       // Present in the deployment but switched off (e.g. lockstep study runs): no endpoints.
       ctx.log().info("cameras disabled (enabled: false)");
       return;
     }
-    if (list) {
-      if (!list.IsSequence() || list.size() == 0) {
-        throw ConfigError(p.where("cameras") + ": " + p.source() + ": parameter 'cameras' must be a non-empty list");
-      }
-      if (list.size() > kMaxCameras) {
-        throw ConfigError(fmt::format("{}: {}: at most {} cameras per camera_relay", p.where("cameras"), p.source(),
-                                      kMaxCameras));
-      }
-      for (size_t i = 0; i < list.size(); ++i) {
-        Params cp(list[i], fmt::format("{}.cameras[{}]", p.source(), i), p.file());
-        specs.push_back(parse_camera(cp, i));
-        cp.finish();
-      }
-    } else {
-      Params left(YAML::Load("{name: left, azimuth_deg: 75}"), p.source() + " (default camera left)");
-      Params right(YAML::Load("{name: right, azimuth_deg: 15}"), p.source() + " (default camera right)");
-      specs.push_back(parse_camera(left, 0));
-      specs.push_back(parse_camera(right, 1));
-    }
-    std::set<std::string> names;
-    for (const auto& s : specs) {
-      if (!names.insert(s.name).second) throw ConfigError(p.source() + ": camera name '" + s.name + "' appears twice");
-      if (s.source == "v4l2" && ctx.lockstep()) {
-        throw ConfigError(p.source() + ": camera '" + s.name +
-                          "': the v4l2 source needs the realtime executor (a device runs on wall time)");
-      }
-    }
-
     bool any_sim = false;
-    for (auto& s : specs) {
-      auto cam = std::make_unique<Camera>();
-      cam->spec = s;
-      cam->frame_id = s.name;
-      cam->format_name = std::string(to_string(s.format));
-      const std::string where = p.source() + ": camera '" + s.name + "'";
-      if (s.source == "sim") {
-        auto src = std::make_unique<SimSource>(s.k, s.O_T_C);
-        cam->sim = src.get();
-        cam->source = std::move(src);
-        any_sim = true;
-      } else if (s.source == "files") {
-        auto src = std::make_unique<FilesSource>(s.files);
-        cam->files = src.get();
-        cam->source = std::move(src);
-      } else {
-        auto src = std::make_unique<V4l2Source>(s.v4l2, ctx.clock(), where);
-        cam->v4l2 = src.get();
-        cam->source = std::move(src);
-      }
-      cam->source->start();  // devices are opened now, so that a missing one is a configuration error
-      if (cam->v4l2 != nullptr) {
-        const V4l2Choice& got = cam->v4l2->negotiated();
-        ctx.log().info("camera {}: {} ({}) {} {}x{} @ {:.1f} fps{}", s.name, s.v4l2.device, cam->v4l2->card(),
-                       fourcc_string(got.fourcc), got.width, got.height, got.fps,
-                       got.exact ? "" : " (not the requested mode)");
-        if (static_cast<int>(got.width) != s.k.width || static_cast<int>(got.height) != s.k.height) {
-          // Scale the configured intrinsics to the size the device delivers.
-          const double sx = static_cast<double>(got.width) / s.k.width, sy = static_cast<double>(got.height) / s.k.height;
-          Intrinsics& k = cam->spec.k;
-          k.fx *= sx;
-          k.cx = (k.cx + 0.5) * sx - 0.5;
-          k.fy *= sy;
-          k.cy = (k.cy + 0.5) * sy - 0.5;
-          k.width = static_cast<int>(got.width);
-          k.height = static_cast<int>(got.height);
-        }
-      }
-      cam->encoder = std::make_unique<FrameEncoder>(s.format, s.quality, cam->spec.k.width, cam->spec.k.height, s.reencode);
-      cam->image_out = ctx.writer(dds::topics::camera_image(s.name));
-      cam->frame_info_out = ctx.writer(dds::topics::camera_frame_info(s.name));
-      cam->info_out = ctx.writer(dds::topics::camera_info(s.name));
-      ctx.log().info("camera {}: source {}, {}x{}, {} q{}", s.name, s.source, cam->spec.k.width, cam->spec.k.height,
-                     cam->format_name, s.quality);
-      cameras_.push_back(std::move(cam));
+    for (const auto& s : camera_specs(ctx, p, list)) {
+      cameras_.push_back(open_camera(ctx, s, p.source() + ": camera '" + s.name + "'"));
+      any_sim = any_sim || s.source == "sim";
     }
     if (any_sim) {
       model_ = std::make_unique<robot_model::RobotModel>(robot_model::panda_description());
@@ -301,6 +230,87 @@ class CameraRelayNode final : public runtime::Component {
   }
 
  private:
+  // The cameras: parameter `list` (default: a left and a right sim camera), names unique.
+  std::vector<CameraSpec> camera_specs(runtime::ComponentContext& ctx, Params& p, const YAML::Node& list) {
+    std::vector<CameraSpec> specs;
+    if (list) {
+      if (!list.IsSequence() || list.size() == 0) {
+        throw ConfigError(p.where("cameras") + ": " + p.source() + ": parameter 'cameras' must be a non-empty list");
+      }
+      if (list.size() > kMaxCameras) {
+        throw ConfigError(fmt::format("{}: {}: at most {} cameras per camera_relay", p.where("cameras"), p.source(),
+                                      kMaxCameras));
+      }
+      for (size_t i = 0; i < list.size(); ++i) {
+        Params cp(list[i], fmt::format("{}.cameras[{}]", p.source(), i), p.file());
+        specs.push_back(parse_camera(cp, i));
+        cp.finish();
+      }
+    } else {
+      Params left(YAML::Load("{name: left, azimuth_deg: 75}"), p.source() + " (default camera left)");
+      Params right(YAML::Load("{name: right, azimuth_deg: 15}"), p.source() + " (default camera right)");
+      specs.push_back(parse_camera(left, 0));
+      specs.push_back(parse_camera(right, 1));
+    }
+    std::set<std::string> names;
+    for (const auto& s : specs) {
+      if (!names.insert(s.name).second) throw ConfigError(p.source() + ": camera name '" + s.name + "' appears twice");
+      if (s.source == "v4l2" && ctx.lockstep()) {
+        throw ConfigError(p.source() + ": camera '" + s.name +
+                          "': the v4l2 source needs the realtime executor (a device runs on wall time)");
+      }
+    }
+    return specs;
+  }
+
+  // Starts the camera's source (a missing device is a configuration error), its encoder and writers.
+  std::unique_ptr<Camera> open_camera(runtime::ComponentContext& ctx, const CameraSpec& s, const std::string& where) {
+    auto cam = std::make_unique<Camera>();
+    cam->spec = s;
+    cam->frame_id = s.name;
+    cam->format_name = std::string(to_string(s.format));
+    if (s.source == "sim") {
+      auto src = std::make_unique<SimSource>(s.k, s.O_T_C);
+      cam->sim = src.get();
+      cam->source = std::move(src);
+    } else if (s.source == "files") {
+      auto src = std::make_unique<FilesSource>(s.files);
+      cam->files = src.get();
+      cam->source = std::move(src);
+    } else {
+      auto src = std::make_unique<V4l2Source>(s.v4l2, ctx.clock(), where);
+      cam->v4l2 = src.get();
+      cam->source = std::move(src);
+    }
+    cam->source->start();  // devices are opened now, so that a missing one is a configuration error
+    if (cam->v4l2 != nullptr) adopt_device_mode(ctx, *cam);
+    cam->encoder = std::make_unique<FrameEncoder>(s.format, s.quality, cam->spec.k.width, cam->spec.k.height, s.reencode);
+    cam->image_out = ctx.writer(dds::topics::camera_image(s.name));
+    cam->frame_info_out = ctx.writer(dds::topics::camera_frame_info(s.name));
+    cam->info_out = ctx.writer(dds::topics::camera_info(s.name));
+    ctx.log().info("camera {}: source {}, {}x{}, {} q{}", s.name, s.source, cam->spec.k.width, cam->spec.k.height,
+                   cam->format_name, s.quality);
+    return cam;
+  }
+
+  // Logs the mode a v4l2 device negotiated and scales the configured intrinsics to its size.
+  static void adopt_device_mode(runtime::ComponentContext& ctx, Camera& cam) {
+    const CameraSpec& s = cam.spec;
+    const V4l2Choice& got = cam.v4l2->negotiated();
+    ctx.log().info("camera {}: {} ({}) {} {}x{} @ {:.1f} fps{}", s.name, s.v4l2.device, cam.v4l2->card(),
+                   fourcc_string(got.fourcc), got.width, got.height, got.fps,
+                   got.exact ? "" : " (not the requested mode)");
+    if (static_cast<int>(got.width) == s.k.width && static_cast<int>(got.height) == s.k.height) return;
+    const double sx = static_cast<double>(got.width) / s.k.width, sy = static_cast<double>(got.height) / s.k.height;
+    Intrinsics& k = cam.spec.k;
+    k.fx *= sx;
+    k.cx = (k.cx + 0.5) * sx - 0.5;
+    k.fy *= sy;
+    k.cy = (k.cy + 0.5) * sy - 0.5;
+    k.width = static_cast<int>(got.width);
+    k.height = static_cast<int>(got.height);
+  }
+
   CameraSpec parse_camera(Params& cp, size_t index) {
     CameraSpec s;
     s.name = cp.get_string("name", index == 0 ? "left" : index == 1 ? "right" : "cam" + std::to_string(index));
