@@ -154,125 +154,89 @@ Eigen::Matrix3d rpy(double r, double p, double y) {
       .toRotationMatrix();
 }
 
-Task parse_task(const YAML::Node& root, const std::string& file, Materials materials) {
-  const std::string stem = fs::path(file).stem().string();
-  Params p(root, "task " + stem, file);
-  Task t;
-  t.source = file;
-  t.name = p.get_string("name", stem);
-  t.description = p.get_string("description", "");
-  t.shape = shape_from_string(p.get_string("shape", "circle"), p.where("shape"));
-  read_material_map(p.raw("materials"), file, materials);
-
-  Params peg = p.sub("peg");
-  {
-    const YAML::Node size = peg.raw("size_mm");
-    const std::string where = peg.where("size_mm");
-    std::vector<double> v;
-    if (!size) throw ConfigError(where + ": task " + t.name + ": peg.size_mm is required");
-    try {
-      if (size.IsScalar()) {
-        v.push_back(size.as<double>());
-      } else if (size.IsSequence()) {
-        for (const auto& x : size) v.push_back(x.as<double>());
-      }
-    } catch (const YAML::Exception&) {
-      throw ConfigError(where + ": peg.size_mm must be a number or a list of numbers");
+// peg.size_mm: one value (the diameter or across-flats size), two for a rectangle.
+void read_peg_size(Params& peg, Task& t) {
+  const YAML::Node size = peg.raw("size_mm");
+  const std::string where = peg.where("size_mm");
+  std::vector<double> v;
+  if (!size) throw ConfigError(where + ": task " + t.name + ": peg.size_mm is required");
+  try {
+    if (size.IsScalar()) {
+      v.push_back(size.as<double>());
+    } else if (size.IsSequence()) {
+      for (const auto& x : size) v.push_back(x.as<double>());
     }
-    const size_t want = t.shape == Shape::kRectangle ? 2 : 1;
-    if (v.size() != want) {
-      throw ConfigError(fmt::format("{}: peg.size_mm needs {} value(s) for a {} (got {})", where, want,
-                                    to_string(t.shape), v.size()));
-    }
-    for (double x : v) {
-      if (!(x > 0.0 && x < 1000.0)) throw ConfigError(fmt::format("{}: peg.size_mm = {} must be in (0, 1000)", where, x));
-    }
-    t.peg_size = {v[0] * kMm, v.size() > 1 ? v[1] * kMm : 0.0};
+  } catch (const YAML::Exception&) {
+    throw ConfigError(where + ": peg.size_mm must be a number or a list of numbers");
   }
-  t.peg_length = peg.get("length_mm", 50.0, 1.0, 1000.0) * kMm;
-  t.peg_material = peg.get_string("material", "PAM");
-  const YAML::Node peg_chamfer = peg.raw("chamfer");
-  peg.finish();
+  const size_t want = t.shape == Shape::kRectangle ? 2 : 1;
+  if (v.size() != want) {
+    throw ConfigError(fmt::format("{}: peg.size_mm needs {} value(s) for a {} (got {})", where, want,
+                                  to_string(t.shape), v.size()));
+  }
+  for (double x : v) {
+    if (!(x > 0.0 && x < 1000.0)) throw ConfigError(fmt::format("{}: peg.size_mm = {} must be in (0, 1000)", where, x));
+  }
+  t.peg_size = {v[0] * kMm, v.size() > 1 ? v[1] * kMm : 0.0};
+}
 
-  Params hole = p.sub("hole");
-  t.clearance = hole.get("clearance_mm", 0.1, 1e-4, 10.0) * kMm;
-  t.hole_depth = hole.get("depth_mm", 30.0, 1.0, 500.0) * kMm;
-  t.hole_material = hole.get_string("material", "PLA");
-  const auto pos = hole.get_list("position_m", {0.40, 0.0, 0.20}, 3, -2.0, 2.0);
-  const auto ang = hole.get_list("rpy_deg", {0.0, 0.0, 0.0}, 3, -360.0, 360.0);
-  t.O_T_H.linear() = rpy(ang[0] * std::numbers::pi / 180, ang[1] * std::numbers::pi / 180, ang[2] * std::numbers::pi / 180);
-  t.O_T_H.translation() = Eigen::Vector3d(pos[0], pos[1], pos[2]);
-  t.fixture_margin = hole.get("fixture_margin_mm", 30.0, 2.0, 500.0) * kMm;
-  t.fixture_base = hole.get("fixture_base_mm", 10.0, 1.0, 500.0) * kMm;
-  const YAML::Node hole_chamfer = hole.raw("chamfer");
-  hole.finish();
-
-  t.success_depth = p.get("success_depth_mm", 25.0, 0.1, 500.0) * kMm;
+// The task's friction: its own, else the materials' for the peg/hole pair.
+double task_friction(Params& p, const Task& t, const Materials& materials, const std::string& file) {
+  if (p.has("friction")) return p.get("friction", 0.3, 0.0, 2.0);
   const std::string key = pair_key(t.peg_material, t.hole_material);
-  if (p.has("friction")) {
-    t.friction = p.get("friction", 0.3, 0.0, 2.0);
-  } else {
-    auto it = materials.friction.find(key);
-    if (it == materials.friction.end()) {
-      throw ConfigError(fmt::format("{}: task {}: no friction coefficient for the material pair {} (add '{}: mu' to "
-                                    "the friction section of {} or set 'friction:' in the task)",
-                                    file, t.name, key, key, materials.file.empty() ? "materials.yaml" : materials.file));
-    }
-    t.friction = it->second.first;
+  auto it = materials.friction.find(key);
+  if (it == materials.friction.end()) {
+    throw ConfigError(fmt::format("{}: task {}: no friction coefficient for the material pair {} (add '{}: mu' to "
+                                  "the friction section of {} or set 'friction:' in the task)",
+                                  file, t.name, key, key, materials.file.empty() ? "materials.yaml" : materials.file));
   }
-  auto material = [&](const std::string& name, const std::string& where, const char* part) -> const Material& {
-    auto it = materials.materials.find(name);
-    if (it == materials.materials.end()) {
-      throw ConfigError(fmt::format("{}: task {}: unknown {} material '{}' (define it under materials:)", where, t.name,
-                                    part, name));
-    }
-    return it->second;
-  };
-  const Material& peg_mat = material(t.peg_material, peg.where("material"), "peg");
-  const Material& hole_mat = material(t.hole_material, hole.where("material"), "hole");
-  t.peg_density = peg_mat.density;
-  t.peg_process = peg_mat.process;
-  t.hole_process = hole_mat.process;
-  static const Process kNoProcess{};  // sharp edges, 0.1 mm edge radius for the contact model
-  auto process = [&](const Material& mat, const std::string& name) -> const Process& {
-    if (mat.process.empty()) return kNoProcess;
-    auto it = materials.processes.find(mat.process);
-    if (it == materials.processes.end()) {
-      throw ConfigError(fmt::format("{}: material {}: unknown process '{}' (define it under processes: in {})", mat.where,
-                                    name, mat.process, materials.file.empty() ? "materials.yaml" : materials.file));
-    }
-    return it->second;
-  };
-  const Process& peg_proc = process(peg_mat, t.peg_material);
-  const Process& hole_proc = process(hole_mat, t.hole_material);
-  // A part's chamfer: its process's unless the task says otherwise (`chamfer: 0` is sharp).
-  auto chamfer = [&](const YAML::Node& node, Chamfer c, const std::string& part) {
-    if (!node) return c;
-    if (node.IsScalar()) {
-      double w = -1.0;
-      try {
-        w = node.as<double>();
-      } catch (const YAML::Exception&) {
-      }
-      if (w != 0.0) {
-        throw ConfigError(yaml_location(node, file) + ": " + part + ".chamfer must be 0 (a sharp edge) or {width_mm, angle_deg}");
-      }
-      return Chamfer{0.0, c.angle};
-    }
-    Params cp(node, "task " + t.name + " " + part + ".chamfer", file);
-    c = read_chamfer(cp, c);
-    cp.finish();
-    return c;
-  };
-  t.peg_chamfer = chamfer(peg_chamfer, peg_proc.chamfer, "peg");
-  t.hole_chamfer = chamfer(hole_chamfer, hole_proc.chamfer, "hole");
-  t.peg_edge_radius = peg_proc.edge_radius;
-  t.hole_edge_radius = hole_proc.edge_radius;
-  const double edge_radius = std::min(peg_proc.edge_radius, hole_proc.edge_radius);
-  t.contact = contact_model(peg_mat, hole_mat, edge_radius, t.clearance, t.friction, t.peg_inertia().mass, materials);
-  p.finish();
+  return it->second.first;
+}
 
-  // Consistency of the numbers.
+const Material& find_material(const Materials& materials, const std::string& name, const std::string& where,
+                              const std::string& task, const char* part) {
+  auto it = materials.materials.find(name);
+  if (it == materials.materials.end()) {
+    throw ConfigError(fmt::format("{}: task {}: unknown {} material '{}' (define it under materials:)", where, task,
+                                  part, name));
+  }
+  return it->second;
+}
+
+const Process& find_process(const Materials& materials, const Material& mat, const std::string& name) {
+  static const Process kNoProcess{};  // sharp edges, 0.1 mm edge radius for the contact model
+  if (mat.process.empty()) return kNoProcess;
+  auto it = materials.processes.find(mat.process);
+  if (it == materials.processes.end()) {
+    throw ConfigError(fmt::format("{}: material {}: unknown process '{}' (define it under processes: in {})", mat.where,
+                                  name, mat.process, materials.file.empty() ? "materials.yaml" : materials.file));
+  }
+  return it->second;
+}
+
+// A part's chamfer: its process's (`c`) unless the task says otherwise (`chamfer: 0` is sharp).
+Chamfer task_chamfer(const YAML::Node& node, Chamfer c, const std::string& part, const std::string& task,
+                     const std::string& file) {
+  if (!node) return c;
+  if (node.IsScalar()) {
+    double w = -1.0;
+    try {
+      w = node.as<double>();
+    } catch (const YAML::Exception&) {
+    }
+    if (w != 0.0) {
+      throw ConfigError(yaml_location(node, file) + ": " + part + ".chamfer must be 0 (a sharp edge) or {width_mm, angle_deg}");
+    }
+    return Chamfer{0.0, c.angle};
+  }
+  Params cp(node, "task " + task + " " + part + ".chamfer", file);
+  c = read_chamfer(cp, c);
+  cp.finish();
+  return c;
+}
+
+// Consistency of the numbers; `p` and `peg` (the task's and peg's parameters) locate the keys.
+void check_consistency(const Task& t, const std::string& file, const Params& p, const Params& peg) {
   const double smallest = t.shape == Shape::kRectangle ? std::min(t.peg_size[0], t.peg_size[1]) : t.peg_size[0];
   if (t.clearance >= 0.5 * smallest) {
     throw ConfigError(fmt::format("{}: task {}: clearance {} mm is not small against the peg size", file, t.name,
@@ -298,6 +262,55 @@ Task parse_task(const YAML::Node& root, const std::string& file, Materials mater
     throw ConfigError(fmt::format("{}: task {}: peg.length_mm {} must exceed hole.depth_mm {} (the hand would hit the "
                                   "fixture)", peg.where("length_mm"), t.name, t.peg_length / kMm, t.hole_depth / kMm));
   }
+}
+
+Task parse_task(const YAML::Node& root, const std::string& file, Materials materials) {
+  const std::string stem = fs::path(file).stem().string();
+  Params p(root, "task " + stem, file);
+  Task t;
+  t.source = file;
+  t.name = p.get_string("name", stem);
+  t.description = p.get_string("description", "");
+  t.shape = shape_from_string(p.get_string("shape", "circle"), p.where("shape"));
+  read_material_map(p.raw("materials"), file, materials);
+
+  Params peg = p.sub("peg");
+  read_peg_size(peg, t);
+  t.peg_length = peg.get("length_mm", 50.0, 1.0, 1000.0) * kMm;
+  t.peg_material = peg.get_string("material", "PAM");
+  const YAML::Node peg_chamfer = peg.raw("chamfer");
+  peg.finish();
+
+  Params hole = p.sub("hole");
+  t.clearance = hole.get("clearance_mm", 0.1, 1e-4, 10.0) * kMm;
+  t.hole_depth = hole.get("depth_mm", 30.0, 1.0, 500.0) * kMm;
+  t.hole_material = hole.get_string("material", "PLA");
+  const auto pos = hole.get_list("position_m", {0.40, 0.0, 0.20}, 3, -2.0, 2.0);
+  const auto ang = hole.get_list("rpy_deg", {0.0, 0.0, 0.0}, 3, -360.0, 360.0);
+  t.O_T_H.linear() = rpy(ang[0] * std::numbers::pi / 180, ang[1] * std::numbers::pi / 180, ang[2] * std::numbers::pi / 180);
+  t.O_T_H.translation() = Eigen::Vector3d(pos[0], pos[1], pos[2]);
+  t.fixture_margin = hole.get("fixture_margin_mm", 30.0, 2.0, 500.0) * kMm;
+  t.fixture_base = hole.get("fixture_base_mm", 10.0, 1.0, 500.0) * kMm;
+  const YAML::Node hole_chamfer = hole.raw("chamfer");
+  hole.finish();
+
+  t.success_depth = p.get("success_depth_mm", 25.0, 0.1, 500.0) * kMm;
+  t.friction = task_friction(p, t, materials, file);
+  const Material& peg_mat = find_material(materials, t.peg_material, peg.where("material"), t.name, "peg");
+  const Material& hole_mat = find_material(materials, t.hole_material, hole.where("material"), t.name, "hole");
+  t.peg_density = peg_mat.density;
+  t.peg_process = peg_mat.process;
+  t.hole_process = hole_mat.process;
+  const Process& peg_proc = find_process(materials, peg_mat, t.peg_material);
+  const Process& hole_proc = find_process(materials, hole_mat, t.hole_material);
+  t.peg_chamfer = task_chamfer(peg_chamfer, peg_proc.chamfer, "peg", t.name, file);
+  t.hole_chamfer = task_chamfer(hole_chamfer, hole_proc.chamfer, "hole", t.name, file);
+  t.peg_edge_radius = peg_proc.edge_radius;
+  t.hole_edge_radius = hole_proc.edge_radius;
+  const double edge_radius = std::min(peg_proc.edge_radius, hole_proc.edge_radius);
+  t.contact = contact_model(peg_mat, hole_mat, edge_radius, t.clearance, t.friction, t.peg_inertia().mass, materials);
+  p.finish();
+  check_consistency(t, file, p, peg);
   return t;
 }
 
