@@ -50,24 +50,37 @@ std::string follower_controller_on_domain(dds::Participant& participant, double 
   return found;
 }
 
-}  // namespace
+// A channel that is played, with its writer.
+struct Out {
+  const dds::TopicInfo* info = nullptr;
+  dds::Entity writer;
+};
 
-PlayReport play_recording(const std::filesystem::path& file, dds::Participant& participant,
-                          const PlayOptions& options) {
-  if (!(options.rate > 0)) throw ConfigError("play: --rate must be > 0");
-  PlayReport rep;
-  mcap::Reader reader(file);
-  if (!reader.has_summary()) {
-    throw mcap::Error(file.string() + ": no valid summary (" + reader.summary_problem() +
-                      "); run `sa recording recover` first");
+// The writer for a recorded channel, with the QoS it was recorded with (no deadline).
+dds::Entity playback_writer(dds::Participant& participant, const mcap::Channel& ch, const dds::TopicInfo& info) {
+  dds::QosProfile prof = info.qos;
+  auto q = ch.metadata.find("qos");
+  if (q != ch.metadata.end()) {
+    try {
+      prof = dds::qos_profile_from_string(q->second);
+    } catch (const ConfigError&) {
+    }
   }
+  dds::QosOptions qo;
+  qo.disable_deadline = true;
+  auto qos = dds::make_qos(prof, qo);
+  const dds_entity_t w = dds_create_writer(participant.handle(), participant.topic(info, ch.topic), qos.get(), nullptr);
+  dds::check(w, "dds_create_writer(" + ch.topic + ") for playback");
+  return dds::Entity(w);
+}
+
+// Writers for the channels to play (known type, CDR, selected; command topics only with
+// allow_commands); the others go to rep.skipped_topics. Throws ConfigError when --topics
+// names a command topic without --allow-commands.
+std::map<uint16_t, Out> open_writers(const mcap::Reader& reader, dds::Participant& participant,
+                                     const PlayOptions& options, PlayReport& rep) {
   const TopicFilter filter(options.topics, options.exclude);
-  struct Out {
-    const dds::TopicInfo* info = nullptr;
-    dds::Entity writer;
-  };
   std::map<uint16_t, Out> outs;
-  std::vector<std::string> play_topics;
   std::vector<std::string> asked_commands;  // command topics named in --topics without --allow-commands
   for (const auto& [id, ch] : reader.channels()) {
     const dds::TopicInfo* info = dds::find_topic(ch.topic);
@@ -85,23 +98,8 @@ PlayReport play_recording(const std::filesystem::path& file, dds::Participant& p
       }
       continue;
     }
-    dds::QosProfile prof = info->qos;
-    auto q = ch.metadata.find("qos");
-    if (q != ch.metadata.end()) {
-      try {
-        prof = dds::qos_profile_from_string(q->second);
-      } catch (const ConfigError&) {
-      }
-    }
-    dds::QosOptions qo;
-    qo.disable_deadline = true;
-    auto qos = dds::make_qos(prof, qo);
-    const dds_entity_t w =
-        dds_create_writer(participant.handle(), participant.topic(*info, ch.topic), qos.get(), nullptr);
-    dds::check(w, "dds_create_writer(" + ch.topic + ") for playback");
-    outs[id] = Out{info, dds::Entity(w)};
+    outs[id] = Out{info, playback_writer(participant, ch, *info)};
     rep.topics.push_back(ch.topic);
-    play_topics.push_back(ch.topic);
   }
   if (!asked_commands.empty()) {
     std::string list;
@@ -110,19 +108,110 @@ PlayReport play_recording(const std::filesystem::path& file, dds::Participant& p
                       ": recorded commands would drive whatever listens on the domain; add --allow-commands "
                       "to play command topics (only into a domain without a follower controller)");
   }
-  if (outs.empty()) return rep;
-  if (options.allow_commands && !options.force) {
-    bool any_command = false;
-    for (const auto& [id, o] : outs) any_command = any_command || dds::is_command_topic(*o.info);
-    const std::string who = any_command ? follower_controller_on_domain(participant, std::max(1.0, options.discovery_wait_s))
-                                        : std::string();
-    if (!who.empty()) {
-      throw ConfigError("refusing to play command topics into DDS domain " + std::to_string(participant.domain_id()) +
-                        ": a follower controller runs there (" + who +
-                        "); the recorded commands would drive a live arm. Stop it, play into another --domain, "
-                        "or add --force");
+  return outs;
+}
+
+// Command topics are not played into a domain where a follower controller runs (unless forced).
+void refuse_live_follower(const std::map<uint16_t, Out>& outs, dds::Participant& participant,
+                          const PlayOptions& options) {
+  if (!options.allow_commands || options.force) return;
+  bool any_command = false;
+  for (const auto& [id, o] : outs) any_command = any_command || dds::is_command_topic(*o.info);
+  const std::string who = any_command ? follower_controller_on_domain(participant, std::max(1.0, options.discovery_wait_s))
+                                      : std::string();
+  if (!who.empty()) {
+    throw ConfigError("refusing to play command topics into DDS domain " + std::to_string(participant.domain_id()) +
+                      ": a follower controller runs there (" + who +
+                      "); the recorded commands would drive a live arm. Stop it, play into another --domain, "
+                      "or add --force");
+  }
+}
+
+// One pass over [from, to] of the recording at options.rate; false if a stop was requested.
+struct Pass {
+  mcap::Reader& reader;
+  const std::map<uint16_t, Out>& outs;
+  const std::vector<std::string>& topics;
+  const PlayOptions& options;
+  SampleCodec& codec;
+  uint64_t from, to;
+  PlayProgress& progress;
+  PlayReport& rep;
+
+  bool stop_requested() const { return options.stop && options.stop->load(); }
+
+  bool run() {
+    const int64_t loop0 = monotonic_now_ns();
+    int64_t next_progress = loop0;
+    int64_t slip = 0;
+    mcap::ReadOptions ro;
+    ro.order = mcap::ReadOrder::log_time;
+    ro.topics = topics;
+    ro.start_time = from;
+    ro.end_time = to;
+    bool stopped = false;
+    reader.read_messages(ro, [&](const mcap::MessageView& m) {
+      auto it = outs.find(m.channel->id);
+      if (it == outs.end()) return true;
+      const int64_t due = loop0 + slip + static_cast<int64_t>(static_cast<double>(m.log_time - from) / options.rate);
+      // Sleep in slices so that a stop request is seen promptly.
+      for (int64_t now = monotonic_now_ns(); now < due; now = monotonic_now_ns()) {
+        if (stop_requested()) break;
+        sleep_until(std::min(due, now + 100 * kNsPerMs));
+      }
+      if (stop_requested()) {
+        stopped = true;
+        return false;
+      }
+      // A late sample shifts the rest of the timeline instead of bursting the backlog out:
+      // consumers of control data care about the spacing between samples more than about
+      // the absolute start.
+      const int64_t late = monotonic_now_ns() - due;
+      rep.max_late_ms = std::max(rep.max_late_ms, static_cast<double>(late) * 1e-6);
+      if (late > kNsPerMs) slip += late;
+      write(it->second, m.data);
+      const int64_t now = monotonic_now_ns();
+      if (options.on_progress && now >= next_progress) {
+        next_progress = now + 200 * kNsPerMs;
+        progress.t_s = static_cast<double>(m.log_time - from) * 1e-9;
+        progress.messages = rep.messages;
+        options.on_progress(progress);
+      }
+      return true;
+    });
+    rep.slipped_ms += static_cast<double>(slip) * 1e-6;
+    return !stopped;
+  }
+
+  void write(const Out& out, std::span<const std::byte> data) {
+    ddsi_serdata* sd = codec.make_serdata(out.info->descriptor, data);
+    if (sd == nullptr) {
+      ++rep.rejected;
+      return;
+    }
+    if (dds_writecdr(out.writer.get(), sd) < 0) {
+      ++rep.rejected;
+    } else {
+      ++rep.messages;
     }
   }
+};
+
+}  // namespace
+
+PlayReport play_recording(const std::filesystem::path& file, dds::Participant& participant,
+                          const PlayOptions& options) {
+  if (!(options.rate > 0)) throw ConfigError("play: --rate must be > 0");
+  PlayReport rep;
+  mcap::Reader reader(file);
+  if (!reader.has_summary()) {
+    throw mcap::Error(file.string() + ": no valid summary (" + reader.summary_problem() +
+                      "); run `sa recording recover` first");
+  }
+  const std::map<uint16_t, Out> outs = open_writers(reader, participant, options, rep);
+  if (outs.empty()) return rep;
+  refuse_live_follower(outs, participant, options);
+  const std::vector<std::string> play_topics = rep.topics;
 
   const auto& st = reader.statistics();
   const uint64_t first = st ? st->message_start_time : 0;
@@ -135,57 +224,10 @@ PlayReport play_recording(const std::filesystem::path& file, dds::Participant& p
   SampleCodec codec;
   if (options.discovery_wait_s > 0) sleep_until(monotonic_now_ns() + s_to_ns(options.discovery_wait_s));
   const int64_t wall0 = monotonic_now_ns();
+  Pass pass{reader, outs, play_topics, options, codec, from, to, progress, rep};
   do {
-    const int64_t loop0 = monotonic_now_ns();
-    int64_t next_progress = loop0;
-    int64_t slip = 0;
-    mcap::ReadOptions ro;
-    ro.order = mcap::ReadOrder::log_time;
-    ro.topics = play_topics;
-    ro.start_time = from;
-    ro.end_time = to;
-    bool stopped = false;
-    reader.read_messages(ro, [&](const mcap::MessageView& m) {
-      auto it = outs.find(m.channel->id);
-      if (it == outs.end()) return true;
-      const int64_t due = loop0 + slip + static_cast<int64_t>(static_cast<double>(m.log_time - from) / options.rate);
-      // Sleep in slices so that a stop request is seen promptly.
-      for (int64_t now = monotonic_now_ns(); now < due; now = monotonic_now_ns()) {
-        if (options.stop && options.stop->load()) break;
-        sleep_until(std::min(due, now + 100 * kNsPerMs));
-      }
-      if (options.stop && options.stop->load()) {
-        stopped = true;
-        return false;
-      }
-      // A late sample shifts the rest of the timeline instead of bursting the backlog out:
-      // consumers of control data care about the spacing between samples more than about
-      // the absolute start.
-      const int64_t late = monotonic_now_ns() - due;
-      rep.max_late_ms = std::max(rep.max_late_ms, static_cast<double>(late) * 1e-6);
-      if (late > kNsPerMs) slip += late;
-      ddsi_serdata* sd = codec.make_serdata(it->second.info->descriptor, m.data);
-      if (sd == nullptr) {
-        ++rep.rejected;
-        return true;
-      }
-      if (dds_writecdr(it->second.writer.get(), sd) < 0) {
-        ++rep.rejected;
-      } else {
-        ++rep.messages;
-      }
-      const int64_t now = monotonic_now_ns();
-      if (options.on_progress && now >= next_progress) {
-        next_progress = now + 200 * kNsPerMs;
-        progress.t_s = static_cast<double>(m.log_time - from) * 1e-9;
-        progress.messages = rep.messages;
-        options.on_progress(progress);
-      }
-      return true;
-    });
-    rep.slipped_ms += static_cast<double>(slip) * 1e-6;
-    if (stopped) break;
-  } while (options.loop && !(options.stop && options.stop->load()));
+    if (!pass.run()) break;
+  } while (options.loop && !pass.stop_requested());
   rep.wall_s = static_cast<double>(monotonic_now_ns() - wall0) * 1e-9;
   if (options.on_progress) {
     progress.t_s = progress.total_s;

@@ -96,6 +96,92 @@ void apply_loss(mcap::KeyValueMap& ep, EpisodeLoss& loss) {
   if (!spans.empty()) ep["recovery_lost_spans_ns"] = spans;
 }
 
+// The staging file recovered into `tmp` and opened as `rs`, if merge_staging and it holds a header.
+void recover_staging(const fs::path& in, const fs::path& tmp, const mcap::RecoverOptions& ro,
+                     const RecordingRecoverOptions& options, RecordingRecoverReport& rep,
+                     std::optional<mcap::Reader>& rs) {
+  const fs::path staging = staging_path(in);
+  if (options.merge_staging && fs::exists(staging)) {
+    try {
+      rep.staging = mcap::recover(staging, tmp, ro);
+      rs.emplace(tmp);
+    } catch (const mcap::Error&) {
+      // A staging file cut before its header is complete holds nothing to save.
+      rep.staging.reset();
+    }
+  }
+}
+
+// Schemas and channels of the main file, then the staging file's that are new; returns
+// the staging channel ids that had to be remapped.
+std::map<uint16_t, uint16_t> copy_channels(mcap::Writer& w, const mcap::Reader& rm, const mcap::Reader* rs) {
+  for (const auto& [id, s] : rm.schemas()) w.add_schema(s);
+  for (const auto& [id, c] : rm.channels()) w.add_channel(c);
+  // The staging file was created with the main file's ids; channels first seen during the
+  // episode are in both. Remap only if an id somehow means something else.
+  std::map<uint16_t, uint16_t> remap;
+  if (!rs) return remap;
+  for (const auto& [id, s] : rs->schemas()) {
+    if (rm.schemas().find(id) == rm.schemas().end()) w.add_schema(s);
+  }
+  for (const auto& [id, c] : rs->channels()) {
+    auto it = rm.channels().find(id);
+    if (it == rm.channels().end()) {
+      w.add_channel(c);
+    } else if (it->second.topic != c.topic) {
+      remap[id] = w.add_channel(c.schema_id, c.topic, c.message_encoding, c.metadata);
+    }
+  }
+  return remap;
+}
+
+// The main file's metadata (episodes marked with their losses) and attachments; returns
+// the next free episode index.
+uint32_t copy_metadata(mcap::Writer& w, const mcap::Reader& rm, std::map<uint32_t, EpisodeLoss>& losses,
+                       RecordingRecoverReport& rep) {
+  uint32_t next_index = 0;
+  for (const auto& mi : rm.metadata_indexes()) {
+    mcap::Metadata md = rm.read_metadata(mi);
+    if (md.name == "episode") {
+      const auto index = static_cast<uint32_t>(metadata_u64(md.metadata, "index"));
+      next_index = std::max<uint32_t>(next_index, index + 1);
+      ++rep.episodes;
+      if (auto it = losses.find(index); it != losses.end()) {
+        apply_loss(md.metadata, it->second);
+        rep.episode_losses.push_back(it->second);
+      }
+    }
+    w.add_metadata(md.name, md.metadata);
+  }
+  for (const auto& ai : rm.attachment_indexes()) w.add_attachment(rm.read_attachment(ai));
+  return next_index;
+}
+
+// The episode the logger was recording when it stopped: the staging file's, as episode
+// `index` over log times [first, last].
+void add_staged_episode(mcap::Writer& w, const mcap::Reader& rs, RecordingRecoverReport& rep, uint32_t index,
+                        uint64_t first, uint64_t last) {
+  mcap::KeyValueMap ep;
+  for (const auto& mi : rs.metadata_indexes()) {
+    const mcap::Metadata md = rs.read_metadata(mi);
+    if (md.name == "episode_open") ep = md.metadata;
+  }
+  ep["index"] = std::to_string(index);
+  ep["end_reason"] = "logger_crash";
+  ep["health"] = "bad: the logger stopped during the episode (recovered)";
+  ep["health_codes"] = "logger_crash";
+  if (rep.staging->data_lost()) {
+    ep["health"] += "; recovery dropped " + std::to_string(rep.staging->bad_chunks) +
+                    " damaged chunks of the staging file";
+    ep["health_codes"] += ",recovery_lost_chunks:" + std::to_string(rep.staging->bad_chunks);
+  }
+  ep["messages"] = std::to_string(rep.staged_messages);
+  ep["start_ns"] = std::to_string(first);
+  ep["end_ns"] = std::to_string(last);
+  w.add_metadata("episode", ep);
+  ++rep.episodes;
+}
+
 }  // namespace
 
 bool RecordingRecoverReport::data_lost() const {
@@ -119,18 +205,8 @@ RecordingRecoverReport recover_recording(const fs::path& in, const fs::path& out
   mcap::RecoverOptions ro;
   ro.compression = options.compression;
   rep.main = mcap::recover(in, tmp_main, ro);
-
-  const fs::path staging = staging_path(in);
   std::optional<mcap::Reader> rs;
-  if (options.merge_staging && fs::exists(staging)) {
-    try {
-      rep.staging = mcap::recover(staging, tmp_staging, ro);
-      rs.emplace(tmp_staging);
-    } catch (const mcap::Error&) {
-      // A staging file cut before its header is complete holds nothing to save.
-      rep.staging.reset();
-    }
-  }
+  recover_staging(in, tmp_staging, ro, options, rep, rs);
 
   mcap::Reader rm(tmp_main);
   const bool staged_any = rs && rs->statistics() && rs->statistics()->message_count > 0;
@@ -154,24 +230,7 @@ RecordingRecoverReport recover_recording(const fs::path& in, const fs::path& out
   wo.library = rm.header().library.empty() ? "sa::logger (recovered)" : rm.header().library;
   wo.compression = options.compression;
   w.open(tmp_out, wo);
-  for (const auto& [id, s] : rm.schemas()) w.add_schema(s);
-  for (const auto& [id, c] : rm.channels()) w.add_channel(c);
-  // The staging file was created with the main file's ids; channels first seen during the
-  // episode are in both. Remap only if an id somehow means something else.
-  std::map<uint16_t, uint16_t> remap;
-  if (rs) {
-    for (const auto& [id, s] : rs->schemas()) {
-      if (rm.schemas().find(id) == rm.schemas().end()) w.add_schema(s);
-    }
-    for (const auto& [id, c] : rs->channels()) {
-      auto it = rm.channels().find(id);
-      if (it == rm.channels().end()) {
-        w.add_channel(c);
-      } else if (it->second.topic != c.topic) {
-        remap[id] = w.add_channel(c.schema_id, c.topic, c.message_encoding, c.metadata);
-      }
-    }
-  }
+  const std::map<uint16_t, uint16_t> remap = copy_channels(w, rm, rs ? &*rs : nullptr);
 
   rm.read_messages({}, [&](const mcap::MessageView& m) {
     if (m.log_time >= cut) {
@@ -195,43 +254,8 @@ RecordingRecoverReport recover_recording(const fs::path& in, const fs::path& out
   }
   rep.messages += rep.staged_messages;
 
-  uint32_t next_index = 0;
-  for (const auto& mi : rm.metadata_indexes()) {
-    mcap::Metadata md = rm.read_metadata(mi);
-    if (md.name == "episode") {
-      const auto index = static_cast<uint32_t>(metadata_u64(md.metadata, "index"));
-      next_index = std::max<uint32_t>(next_index, index + 1);
-      ++rep.episodes;
-      if (auto it = losses.find(index); it != losses.end()) {
-        apply_loss(md.metadata, it->second);
-        rep.episode_losses.push_back(it->second);
-      }
-    }
-    w.add_metadata(md.name, md.metadata);
-  }
-  for (const auto& ai : rm.attachment_indexes()) w.add_attachment(rm.read_attachment(ai));
-
-  if (rs) {
-    mcap::KeyValueMap ep;
-    for (const auto& mi : rs->metadata_indexes()) {
-      const mcap::Metadata md = rs->read_metadata(mi);
-      if (md.name == "episode_open") ep = md.metadata;
-    }
-    ep["index"] = std::to_string(next_index);
-    ep["end_reason"] = "logger_crash";
-    ep["health"] = "bad: the logger stopped during the episode (recovered)";
-    ep["health_codes"] = "logger_crash";
-    if (rep.staging->data_lost()) {
-      ep["health"] += "; recovery dropped " + std::to_string(rep.staging->bad_chunks) +
-                      " damaged chunks of the staging file";
-      ep["health_codes"] += ",recovery_lost_chunks:" + std::to_string(rep.staging->bad_chunks);
-    }
-    ep["messages"] = std::to_string(rep.staged_messages);
-    ep["start_ns"] = std::to_string(first);
-    ep["end_ns"] = std::to_string(last);
-    w.add_metadata("episode", ep);
-    ++rep.episodes;
-  }
+  const uint32_t next_index = copy_metadata(w, rm, losses, rep);
+  if (rs) add_staged_episode(w, *rs, rep, next_index, first, last);
   w.close();
   fs::rename(tmp_out, out);
   return rep;
