@@ -118,6 +118,220 @@ void write_paired(std::ostream& md, const nlohmann::json& j, double limit) {
   md << "\n";
 }
 
+// The study's groups and orders that report.md's sections share.
+struct Report {
+  std::ostream& md;
+  const std::vector<TrialRow>& rows;
+  double limit;
+  const std::map<std::string, Stats>& by_tm;
+  const std::map<std::string, Stats>& by_lm;
+  const std::map<std::string, Stats>& by_m;
+  const std::set<std::string>& tasks;
+  const std::vector<std::string>& method_order;  // in their natural order
+  const std::vector<std::string>& level_order;
+
+  void header(const std::vector<std::string>& cols) {
+    md << "|";
+    for (const auto& c : cols) md << " " << c << " |";
+    md << "\n|";
+    for (size_t i = 0; i < cols.size(); ++i) md << "---|";
+    md << "\n";
+  }
+
+  void intro(const StudyOutcome* outcome) {
+    md << "# SharedAssembly user study (simulated operators)\n\n";
+    md << rows.size() << " trials; time limit " << limit << " s (failed trials count as " << limit
+       << " s in t_entire). Metrics as SPEC §5: SR = successes / trials, with its 95 % Wilson score interval in "
+          "brackets; t_move = start to first contact near the hole (trials that made contact); t_insert = first "
+          "contact to completion (successful trials); eta_c = SR / mean t_entire x 60 (successful demonstrations per "
+          "minute). Times: median [Q1–Q3]; n = trials behind each statistic.\n\n";
+    if (outcome && outcome->ran > 0) {
+      md << "Run: " << outcome->ran << " trials in " << num(outcome->wall_s, 1) << " s wall ("
+         << num(outcome->sim_s, 1) << " s simulated, "
+         << num(outcome->wall_s > 0 ? outcome->sim_s / outcome->wall_s : 0, 1) << "x real time over all workers).\n\n";
+    }
+  }
+
+  void success_rate() {
+    md << "## Success rate per task and method\n\nSR [95 % Wilson interval] (successes/trials).\n\n";
+    std::vector<std::string> cols = {"task"};
+    cols.insert(cols.end(), method_order.begin(), method_order.end());
+    header(cols);
+    for (const auto& t : tasks) {
+      md << "| " << t << " |";
+      for (const auto& m : method_order) {
+        auto it = by_tm.find(t + "|" + m);
+        md << " " << (it == by_tm.end() ? "–" : fmt_rate(it->second)) << " |";
+      }
+      md << "\n";
+    }
+    md << "| all tasks |";
+    for (const auto& m : method_order) md << " " << fmt_rate(by_m.at(m)) << " |";
+    md << "\n\n![success rate](success_rate.png)\n\n";
+  }
+
+  void stage_times() {
+    md << "## Stage times per task and method\n\nt_insert over successful trials, t_move over trials that made "
+          "contact, t_entire over all trials (failures as "
+       << num(limit, 0) << " s).\n\n";
+    header({"task", "method", "t_insert n", "t_insert mean (s)", "t_insert median [IQR]", "t_entire n",
+            "t_entire mean (s)", "t_entire median [IQR]", "t_move n", "t_move mean (s)"});
+    for (const auto& t : tasks) {
+      for (const auto& m : method_order) {
+        auto it = by_tm.find(t + "|" + m);
+        if (it == by_tm.end()) continue;
+        const Stats& s = it->second;
+        md << "| " << t << " | " << m << " | " << s.n_insert << " | "
+           << (s.t_insert_mean < 0 ? "–" : num(s.t_insert_mean, 1)) << " | "
+           << fmt_time(s.t_insert_median, s.t_insert_q1, s.t_insert_q3) << " | " << s.n << " | "
+           << num(s.t_entire_mean, 1) << " | " << fmt_time(s.t_entire_median, s.t_entire_q1, s.t_entire_q3) << " | "
+           << s.n_move << " | " << (s.t_move_mean < 0 ? "–" : num(s.t_move_mean, 1)) << " |\n";
+      }
+    }
+    md << "\n![stage times](stage_times.png)\n\n";
+  }
+
+  // Success within time: the fraction of trials that had succeeded by t.
+  void success_within_time() {
+    md << "## Success within time\n\nFraction of trials (all tasks and levels) that succeeded by time t.\n\n";
+    std::vector<std::string> cols = {"method", "n"};
+    for (int q = 1; q <= 4; ++q) cols.push_back("by " + num(limit * q / 4, 0) + " s");
+    header(cols);
+    for (const auto& m : method_order) {
+      int n = 0;
+      std::vector<double> done;
+      for (const auto& r : rows) {
+        if (r.method != m) continue;
+        ++n;
+        if (r.success) done.push_back(r.t_entire_s);
+      }
+      md << "| " << m << " | " << n << " |";
+      for (int q = 1; q <= 4; ++q) {
+        const double t = limit * q / 4;
+        const auto k = std::count_if(done.begin(), done.end(), [t](double x) { return x <= t; });
+        md << " " << num(100.0 * static_cast<double>(k) / n, 0) << " % |";
+      }
+      md << "\n";
+    }
+    md << "\n![success within time](success_within_time.png)\n\n";
+  }
+
+  // Success rate and eta_c per experience level.
+  void levels() {
+    md << "## Success rate per experience level\n\n";
+    header({"level", "method", "SR [95 % CI] (k/n)", "t_entire n", "mean t_entire (s)"});
+    for (const auto& l : level_order) {
+      for (const auto& m : method_order) {
+        auto it = by_lm.find(l + "|" + m);
+        if (it == by_lm.end()) continue;
+        md << "| " << l << " | " << m << " | " << fmt_rate(it->second) << " | " << it->second.n << " | "
+           << num(it->second.t_entire_mean, 1) << " |\n";
+      }
+    }
+    md << "\n## Data-collection efficiency eta_c per method and level\n\neta_c = SR / mean t_entire x 60 (successful "
+          "demonstrations per minute), over n trials.\n\n";
+    std::vector<std::string> cols = {"method"};
+    cols.insert(cols.end(), level_order.begin(), level_order.end());
+    cols.emplace_back("all levels");
+    header(cols);
+    for (const auto& m : method_order) {
+      md << "| " << m << " |";
+      for (const auto& l : level_order) {
+        auto it = by_lm.find(l + "|" + m);
+        md << " "
+           << (it == by_lm.end() ? "–" : num(it->second.efficiency, 2) + " (n=" + std::to_string(it->second.n) + ")")
+           << " |";
+      }
+      md << " " << num(by_m.at(m).efficiency, 2) << " (n=" << by_m.at(m).n << ") |\n";
+    }
+    md << "\n![levels](levels.png)\n\n";
+  }
+
+  // What happened at the hole: entered the bore, jams, skill time (inside / outside the bore).
+  void contact() {
+    md << "## Contact and skill per task and method\n\nPer-trial means over n trials; peak force median; deepest "
+          "penetration over the group.\n\n";
+    header({"task", "method", "n", "entered the bore", "jams per trial", "eta on (s)", "eta on outside the bore (s)",
+            "peak force median (N)", "deepest penetration (mm)"});
+    for (const auto& t : tasks) {
+      for (const auto& m : method_order) {
+        int n = 0, entered = 0;
+        double jams = 0, eta = 0, eta_out = 0, penetration = 0;
+        std::vector<double> peaks;
+        for (const auto& r : rows) {
+          if (r.task != t || r.method != m) continue;
+          ++n;
+          entered += r.entered_bore ? 1 : 0;
+          jams += r.jam_count;
+          eta += r.eta_active_s;
+          eta_out += r.eta_active_outside_bore_s;
+          penetration = std::max(penetration, r.max_penetration_mm);
+          peaks.push_back(r.max_contact_force_n);
+        }
+        if (n == 0) continue;
+        std::sort(peaks.begin(), peaks.end());
+        md << "| " << t << " | " << m << " | " << n << " | " << num(100.0 * entered / n, 0) << " % (" << entered
+           << "/" << n << ") | " << num(jams / n, 2) << " | " << num(eta / n, 1) << " | " << num(eta_out / n, 1)
+           << " | " << num(peaks[peaks.size() / 2], 1) << " | " << num(penetration, 4) << " |\n";
+      }
+    }
+    md << "\n";
+  }
+
+  // Failure reasons per task and method: one column per reason string found in trials.csv.
+  void failure_reasons() {
+    std::set<std::string> reasons;
+    std::map<std::string, std::map<std::string, int>> failures;  // "task|method" -> reason -> count
+    for (const auto& r : rows) {
+      if (r.success) continue;
+      const std::string reason = r.failure_reason.empty() ? "(none)" : r.failure_reason;
+      reasons.insert(reason);
+      ++failures[r.task + "|" + r.method][reason];
+      ++failures["all tasks|" + r.method][reason];
+    }
+    if (reasons.empty()) return;
+    md << "## Failure reasons per task and method\n\nFailed trials by `failure_reason`, out of n trials.\n\n";
+    std::vector<std::string> cols = {"task", "method", "n", "failed"};
+    cols.insert(cols.end(), reasons.begin(), reasons.end());
+    header(cols);
+    auto row = [&](const std::string& task, const std::string& m, int n) {
+      const auto& f = failures[task + "|" + m];
+      int failed = 0;
+      for (const auto& [reason, k] : f) failed += k;
+      md << "| " << task << " | " << m << " | " << n << " | " << failed << " |";
+      for (const auto& reason : reasons) {
+        const auto it = f.find(reason);
+        md << " " << (it == f.end() ? 0 : it->second) << " |";
+      }
+      md << "\n";
+    };
+    for (const auto& t : tasks) {
+      for (const auto& m : method_order) {
+        if (const auto it = by_tm.find(t + "|" + m); it != by_tm.end()) row(t, m, it->second.n);
+      }
+    }
+    for (const auto& m : method_order) row("all tasks", m, by_m.at(m).n);
+    md << "\n";
+  }
+};
+
+void write_summary_json(const std::string& out_dir, size_t trials, double limit,
+                        const std::map<std::string, Stats>& by_m, const std::map<std::string, Stats>& by_tm,
+                        const std::map<std::string, Stats>& by_lm, const std::map<std::string, Stats>& by_mtl,
+                        const StudyOutcome* outcome) {
+  nlohmann::ordered_json j = {{"trials", trials},
+                              {"time_limit_s", limit},
+                              {"by_method", group_json(by_m)},
+                              {"by_task_method", group_json(by_tm)},
+                              {"by_level_method", group_json(by_lm)},
+                              {"by_method_task_level", group_json(by_mtl)}};
+  if (outcome) {
+    j["run"] = {{"planned", outcome->planned}, {"ran", outcome->ran}, {"skipped", outcome->skipped},
+                {"wall_s", value(outcome->wall_s, 1)}, {"sim_s", value(outcome->sim_s, 1)}};
+  }
+  std::ofstream(out_dir + "/summary.json") << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
+}
+
 }  // namespace
 
 std::string write_report(const std::string& out_dir, const StudyConfig& config, const StudyOutcome* outcome) {
@@ -141,20 +355,7 @@ std::string write_report(const std::string& out_dir, const StudyConfig& config, 
   for (const char* l : {"novice", "intermediate", "expert"}) {
     if (levels.count(l)) level_order.emplace_back(l);
   }
-
-  {
-    nlohmann::ordered_json j = {{"trials", rows.size()},
-                                {"time_limit_s", limit},
-                                {"by_method", group_json(by_m)},
-                                {"by_task_method", group_json(by_tm)},
-                                {"by_level_method", group_json(by_lm)},
-                                {"by_method_task_level", group_json(by_mtl)}};
-    if (outcome) {
-      j["run"] = {{"planned", outcome->planned}, {"ran", outcome->ran}, {"skipped", outcome->skipped},
-                  {"wall_s", value(outcome->wall_s, 1)}, {"sim_s", value(outcome->sim_s, 1)}};
-    }
-    std::ofstream(out_dir + "/summary.json") << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
-  }
+  write_summary_json(out_dir, rows.size(), limit, by_m, by_tm, by_lm, by_mtl, outcome);
 
   // Paired tests (scipy) into paired_tests.json, plots (matplotlib) from summary.json and trials.csv.
   const std::string paired_path = out_dir + "/paired_tests.json";
@@ -167,180 +368,20 @@ std::string write_report(const std::string& out_dir, const StudyConfig& config, 
 
   const std::string path = out_dir + "/report.md";
   std::ofstream md(path);
-  md << "# SharedAssembly user study (simulated operators)\n\n";
-  md << rows.size() << " trials; time limit " << limit << " s (failed trials count as " << limit
-     << " s in t_entire). Metrics as SPEC §5: SR = successes / trials, with its 95 % Wilson score interval in "
-        "brackets; t_move = start to first contact near the hole (trials that made contact); t_insert = first "
-        "contact to completion (successful trials); eta_c = SR / mean t_entire x 60 (successful demonstrations per "
-        "minute). Times: median [Q1–Q3]; n = trials behind each statistic.\n\n";
-  if (outcome && outcome->ran > 0) {
-    md << "Run: " << outcome->ran << " trials in " << num(outcome->wall_s, 1) << " s wall (" << num(outcome->sim_s, 1)
-       << " s simulated, " << num(outcome->wall_s > 0 ? outcome->sim_s / outcome->wall_s : 0, 1)
-       << "x real time over all workers).\n\n";
-  }
-  auto header = [&md](const std::vector<std::string>& cols) {
-    md << "|";
-    for (const auto& c : cols) md << " " << c << " |";
-    md << "\n|";
-    for (size_t i = 0; i < cols.size(); ++i) md << "---|";
-    md << "\n";
-  };
-
-  md << "## Success rate per task and method\n\nSR [95 % Wilson interval] (successes/trials).\n\n";
-  std::vector<std::string> cols = {"task"};
-  cols.insert(cols.end(), method_order.begin(), method_order.end());
-  header(cols);
-  for (const auto& t : tasks) {
-    md << "| " << t << " |";
-    for (const auto& m : method_order) {
-      auto it = by_tm.find(t + "|" + m);
-      md << " " << (it == by_tm.end() ? "–" : fmt_rate(it->second)) << " |";
-    }
-    md << "\n";
-  }
-  md << "| all tasks |";
-  for (const auto& m : method_order) md << " " << fmt_rate(by_m.at(m)) << " |";
-  md << "\n\n![success rate](success_rate.png)\n\n";
-
-  md << "## Stage times per task and method\n\nt_insert over successful trials, t_move over trials that made contact, "
-        "t_entire over all trials (failures as "
-     << num(limit, 0) << " s).\n\n";
-  header({"task", "method", "t_insert n", "t_insert mean (s)", "t_insert median [IQR]", "t_entire n",
-          "t_entire mean (s)", "t_entire median [IQR]", "t_move n", "t_move mean (s)"});
-  for (const auto& t : tasks) {
-    for (const auto& m : method_order) {
-      auto it = by_tm.find(t + "|" + m);
-      if (it == by_tm.end()) continue;
-      const Stats& s = it->second;
-      md << "| " << t << " | " << m << " | " << s.n_insert << " | "
-         << (s.t_insert_mean < 0 ? "–" : num(s.t_insert_mean, 1)) << " | "
-         << fmt_time(s.t_insert_median, s.t_insert_q1, s.t_insert_q3) << " | " << s.n << " | "
-         << num(s.t_entire_mean, 1) << " | " << fmt_time(s.t_entire_median, s.t_entire_q1, s.t_entire_q3) << " | "
-         << s.n_move << " | " << (s.t_move_mean < 0 ? "–" : num(s.t_move_mean, 1)) << " |\n";
-    }
-  }
-  md << "\n![stage times](stage_times.png)\n\n";
-
-  // Success within time: the fraction of trials that had succeeded by t.
-  md << "## Success within time\n\nFraction of trials (all tasks and levels) that succeeded by time t.\n\n";
-  cols = {"method", "n"};
-  for (int q = 1; q <= 4; ++q) cols.push_back("by " + num(limit * q / 4, 0) + " s");
-  header(cols);
-  for (const auto& m : method_order) {
-    int n = 0;
-    std::vector<double> done;
-    for (const auto& r : rows) {
-      if (r.method != m) continue;
-      ++n;
-      if (r.success) done.push_back(r.t_entire_s);
-    }
-    md << "| " << m << " | " << n << " |";
-    for (int q = 1; q <= 4; ++q) {
-      const double t = limit * q / 4;
-      const auto k = std::count_if(done.begin(), done.end(), [t](double x) { return x <= t; });
-      md << " " << num(100.0 * static_cast<double>(k) / n, 0) << " % |";
-    }
-    md << "\n";
-  }
-  md << "\n![success within time](success_within_time.png)\n\n";
-
-  md << "## Success rate per experience level\n\n";
-  header({"level", "method", "SR [95 % CI] (k/n)", "t_entire n", "mean t_entire (s)"});
-  for (const auto& l : level_order) {
-    for (const auto& m : method_order) {
-      auto it = by_lm.find(l + "|" + m);
-      if (it == by_lm.end()) continue;
-      md << "| " << l << " | " << m << " | " << fmt_rate(it->second) << " | " << it->second.n << " | "
-         << num(it->second.t_entire_mean, 1) << " |\n";
-    }
-  }
-  md << "\n## Data-collection efficiency eta_c per method and level\n\neta_c = SR / mean t_entire x 60 (successful "
-        "demonstrations per minute), over n trials.\n\n";
-  cols = {"method"};
-  cols.insert(cols.end(), level_order.begin(), level_order.end());
-  cols.emplace_back("all levels");
-  header(cols);
-  for (const auto& m : method_order) {
-    md << "| " << m << " |";
-    for (const auto& l : level_order) {
-      auto it = by_lm.find(l + "|" + m);
-      md << " " << (it == by_lm.end() ? "–" : num(it->second.efficiency, 2) + " (n=" + std::to_string(it->second.n) + ")")
-         << " |";
-    }
-    md << " " << num(by_m.at(m).efficiency, 2) << " (n=" << by_m.at(m).n << ") |\n";
-  }
-  md << "\n![levels](levels.png)\n\n";
-
+  Report report{md, rows, limit, by_tm, by_lm, by_m, tasks, method_order, level_order};
+  report.intro(outcome);
+  report.success_rate();
+  report.stage_times();
+  report.success_within_time();
+  report.levels();
   if (stats_rc == 0 && std::filesystem::exists(paired_path)) {
     std::ifstream in(paired_path);
     write_paired(md, nlohmann::json::parse(in), limit);
   } else if (!rows.empty()) {
     md << "(paired comparisons could not be computed: python3-scipy missing?)\n\n";
   }
-
-  // What happened at the hole: entered the bore, jams, skill time (inside / outside the bore).
-  md << "## Contact and skill per task and method\n\nPer-trial means over n trials; peak force median; deepest "
-        "penetration over the group.\n\n";
-  header({"task", "method", "n", "entered the bore", "jams per trial", "eta on (s)", "eta on outside the bore (s)",
-          "peak force median (N)", "deepest penetration (mm)"});
-  for (const auto& t : tasks) {
-    for (const auto& m : method_order) {
-      int n = 0, entered = 0;
-      double jams = 0, eta = 0, eta_out = 0, penetration = 0;
-      std::vector<double> peaks;
-      for (const auto& r : rows) {
-        if (r.task != t || r.method != m) continue;
-        ++n;
-        entered += r.entered_bore ? 1 : 0;
-        jams += r.jam_count;
-        eta += r.eta_active_s;
-        eta_out += r.eta_active_outside_bore_s;
-        penetration = std::max(penetration, r.max_penetration_mm);
-        peaks.push_back(r.max_contact_force_n);
-      }
-      if (n == 0) continue;
-      std::sort(peaks.begin(), peaks.end());
-      md << "| " << t << " | " << m << " | " << n << " | " << num(100.0 * entered / n, 0) << " % (" << entered << "/"
-         << n << ") | " << num(jams / n, 2) << " | " << num(eta / n, 1) << " | " << num(eta_out / n, 1) << " | "
-         << num(peaks[peaks.size() / 2], 1) << " | " << num(penetration, 4) << " |\n";
-    }
-  }
-  md << "\n";
-
-  // Failure reasons per task and method: one column per reason string found in trials.csv.
-  std::set<std::string> reasons;
-  std::map<std::string, std::map<std::string, int>> failures;  // "task|method" -> reason -> count
-  for (const auto& r : rows) {
-    if (r.success) continue;
-    const std::string reason = r.failure_reason.empty() ? "(none)" : r.failure_reason;
-    reasons.insert(reason);
-    ++failures[r.task + "|" + r.method][reason];
-    ++failures["all tasks|" + r.method][reason];
-  }
-  if (!reasons.empty()) {
-    md << "## Failure reasons per task and method\n\nFailed trials by `failure_reason`, out of n trials.\n\n";
-    cols = {"task", "method", "n", "failed"};
-    cols.insert(cols.end(), reasons.begin(), reasons.end());
-    header(cols);
-    auto row = [&](const std::string& task, const std::string& m, int n) {
-      const auto& f = failures[task + "|" + m];
-      int failed = 0;
-      for (const auto& [reason, k] : f) failed += k;
-      md << "| " << task << " | " << m << " | " << n << " | " << failed << " |";
-      for (const auto& reason : reasons) {
-        const auto it = f.find(reason);
-        md << " " << (it == f.end() ? 0 : it->second) << " |";
-      }
-      md << "\n";
-    };
-    for (const auto& t : tasks) {
-      for (const auto& m : method_order) {
-        if (const auto it = by_tm.find(t + "|" + m); it != by_tm.end()) row(t, m, it->second.n);
-      }
-    }
-    for (const auto& m : method_order) row("all tasks", m, by_m.at(m).n);
-    md << "\n";
-  }
+  report.contact();
+  report.failure_reasons();
   if (plot_rc != 0) md << "(plots could not be drawn: python3-matplotlib missing?)\n";
   md << "Data: `trials.csv` (one row per trial), `summary.json` (all groups), `paired_tests.json` (paired "
         "comparisons).\n";

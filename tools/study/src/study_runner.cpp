@@ -70,12 +70,10 @@ std::vector<TrialRow> read_trials(const std::string& path) {
   return rows;
 }
 
-StudyOutcome run_study(const StudyRun& run) {
-  StudyOutcome o;
-  const auto plan = plan_study(run.config);
-  o.planned = static_cast<int>(plan.size());
-  std::filesystem::create_directories(run.out_dir);
-  // The deployment variables every trial ran with (--set): a resumed study keeps them.
+namespace {
+
+// The deployment variables every trial ran with (--set): a resumed study keeps them.
+void keep_vars(const StudyRun& run) {
   std::string vars;
   for (const auto& [k, v] : run.config.vars) vars += k + "=" + v + "\n";
   const std::string vars_file = run.out_dir + "/vars.txt";
@@ -89,6 +87,89 @@ StudyOutcome run_study(const StudyRun& run) {
   } else {
     std::ofstream(vars_file) << vars;
   }
+}
+
+// Runs `sa trial ... --json` for `trial` in a child whose stdout `w` reads.
+void spawn_trial(Worker& w, const PlannedTrial* trial, const std::string& self_exe) {
+  int fds[2];
+  if (pipe2(fds, O_CLOEXEC) != 0) throw RuntimeError(std::string("pipe: ") + std::strerror(errno));
+  w.trial = trial;
+  const std::string args = to_arguments(w.trial->spec);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    dup2(fds[1], STDOUT_FILENO);
+    const int devnull = open("/dev/null", O_WRONLY);
+    if (devnull >= 0) dup2(devnull, STDERR_FILENO);
+    setenv("SA_LOG_LEVEL", "warn", 1);
+    const std::string cmd = self_exe + " trial " + args + " --json";
+    execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  close(fds[1]);
+  // Non-blocking: the loop below reads every worker's pipe after poll(); a blocking read
+  // on a worker still running would stall the others' turnover until it printed.
+  fcntl(fds[0], F_SETFL, fcntl(fds[0], F_GETFL) | O_NONBLOCK);
+  w.pid = pid;
+  w.fd = fds[0];
+  w.output.clear();
+  w.started_ns = monotonic_now_ns();
+}
+
+// The result a finished trial printed, if it exited cleanly and the result parses.
+std::optional<TrialResult> trial_result(const Worker& w, int st) {
+  // `sa trial --json` prints the result as its last line (a label may hold '{').
+  std::string last = w.output;
+  while (!last.empty() && last.back() == '\n') last.pop_back();
+  last = last.substr(last.rfind('\n') == std::string::npos ? 0 : last.rfind('\n') + 1);
+  if (!(WIFEXITED(st) && WEXITSTATUS(st) == 0 && !last.empty())) return std::nullopt;
+  try {
+    return parse_trial_json(last);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "\ntrial %s: %s\n", w.trial->key().c_str(), e.what());
+  }
+  return std::nullopt;
+}
+
+// Reads what `w` printed; at EOF reaps it and appends its row to `out`. True when it finished.
+bool collect(Worker& w, std::ofstream& out, StudyOutcome& o) {
+  char buf[4096];
+  ssize_t n;
+  while ((n = read(w.fd, buf, sizeof(buf))) > 0) w.output.append(buf, static_cast<size_t>(n));
+  if (n != 0) return false;
+  close(w.fd);
+  w.fd = -1;
+  int st = 0;
+  waitpid(w.pid, &st, 0);
+  w.pid = -1;
+  const std::optional<TrialResult> r = trial_result(w, st);
+  if (r) {
+    TrialRow row;
+    static_cast<TrialMetrics&>(row) = *r;
+    row.participant = static_cast<int>(w.trial->spec.participant);
+    row.level = w.trial->spec.level;
+    row.task = w.trial->spec.task;
+    row.method = w.trial->spec.method;
+    row.rep = w.trial->rep;
+    row.seed = w.trial->spec.seed;
+    out << to_csv(row) << "\n" << std::flush;
+    o.sim_s += r->sim_time_s;
+    ++o.ran;
+  } else {
+    ++o.failed_to_run;
+    std::fprintf(stderr, "\ntrial %s did not complete (exit %d); it will run again on resume\n",
+                 w.trial->key().c_str(), WIFEXITED(st) ? WEXITSTATUS(st) : -1);
+  }
+  return true;
+}
+
+}  // namespace
+
+StudyOutcome run_study(const StudyRun& run) {
+  StudyOutcome o;
+  const auto plan = plan_study(run.config);
+  o.planned = static_cast<int>(plan.size());
+  std::filesystem::create_directories(run.out_dir);
+  keep_vars(run);
   const std::string csv = run.out_dir + "/trials.csv";
   std::set<std::string> done;
   for (const auto& r : read_trials(csv)) {
@@ -122,29 +203,7 @@ StudyOutcome run_study(const StudyRun& run) {
   }
   while (!g_interrupted.load() && (next < todo.size() || std::any_of(workers.begin(), workers.end(), [](const Worker& w) { return w.pid > 0; }))) {
     for (auto& w : workers) {
-      if (w.pid > 0 || next >= todo.size()) continue;
-      int fds[2];
-      if (pipe2(fds, O_CLOEXEC) != 0) throw RuntimeError(std::string("pipe: ") + std::strerror(errno));
-      w.trial = todo[next++];
-      const std::string args = to_arguments(w.trial->spec);
-      const pid_t pid = fork();
-      if (pid == 0) {
-        dup2(fds[1], STDOUT_FILENO);
-        const int devnull = open("/dev/null", O_WRONLY);
-        if (devnull >= 0) dup2(devnull, STDERR_FILENO);
-        setenv("SA_LOG_LEVEL", "warn", 1);
-        const std::string cmd = run.self_exe + " trial " + args + " --json";
-        execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
-        _exit(127);
-      }
-      close(fds[1]);
-      // Non-blocking: the loop below reads every worker's pipe after poll(); a blocking read
-      // on a worker still running would stall the others' turnover until it printed.
-      fcntl(fds[0], F_SETFL, fcntl(fds[0], F_GETFL) | O_NONBLOCK);
-      w.pid = pid;
-      w.fd = fds[0];
-      w.output.clear();
-      w.started_ns = monotonic_now_ns();
+      if (w.pid <= 0 && next < todo.size()) spawn_trial(w, todo[next++], run.self_exe);
     }
     std::vector<pollfd> pfds;
     for (auto& w : workers) {
@@ -152,47 +211,7 @@ StudyOutcome run_study(const StudyRun& run) {
     }
     if (!pfds.empty()) poll(pfds.data(), pfds.size(), 200);
     for (auto& w : workers) {
-      if (w.fd < 0) continue;
-      char buf[4096];
-      ssize_t n;
-      while ((n = read(w.fd, buf, sizeof(buf))) > 0) w.output.append(buf, static_cast<size_t>(n));
-      if (n == 0) {
-        close(w.fd);
-        w.fd = -1;
-        int st = 0;
-        waitpid(w.pid, &st, 0);
-        w.pid = -1;
-        // `sa trial --json` prints the result as its last line (a label may hold '{').
-        std::string last = w.output;
-        while (!last.empty() && last.back() == '\n') last.pop_back();
-        last = last.substr(last.rfind('\n') == std::string::npos ? 0 : last.rfind('\n') + 1);
-        std::optional<TrialResult> r;
-        if (WIFEXITED(st) && WEXITSTATUS(st) == 0 && !last.empty()) {
-          try {
-            r = parse_trial_json(last);
-          } catch (const std::exception& e) {
-            std::fprintf(stderr, "\ntrial %s: %s\n", w.trial->key().c_str(), e.what());
-          }
-        }
-        if (r) {
-          TrialRow row;
-          static_cast<TrialMetrics&>(row) = *r;
-          row.participant = static_cast<int>(w.trial->spec.participant);
-          row.level = w.trial->spec.level;
-          row.task = w.trial->spec.task;
-          row.method = w.trial->spec.method;
-          row.rep = w.trial->rep;
-          row.seed = w.trial->spec.seed;
-          out << to_csv(row) << "\n" << std::flush;
-          o.sim_s += r->sim_time_s;
-          ++o.ran;
-        } else {
-          ++o.failed_to_run;
-          std::fprintf(stderr, "\ntrial %s did not complete (exit %d); it will run again on resume\n",
-                       w.trial->key().c_str(), WIFEXITED(st) ? WEXITSTATUS(st) : -1);
-        }
-        ++finished;
-      }
+      if (w.fd >= 0 && collect(w, out, o)) ++finished;
     }
     const int64_t now = monotonic_now_ns();
     if (run.progress && now - last_progress > kNsPerSec) {
