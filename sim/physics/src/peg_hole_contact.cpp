@@ -397,99 +397,8 @@ void PegHoleCollider::reduce_ring(const std::vector<Eval>& ring, const Profile& 
       break;
     }
   }
-  const double tol = settings_.plateau_tolerance;
-  const bool circle = !profile.is_polygon();
-  const double dparam = circle ? 2.0 * std::numbers::pi / n : 0.0;
-  // Support points are material points on a fixed grid (circle: every 45 deg, every 90 deg
-  // for a run around most of the ring; polygon: the corners), so that a flat contact's
-  // support does not jump between ticks when its depths change by nanometres (that made
-  // resting contact chatter). grid[k]: bit 0 fine grid, bit 1 coarse grid.
-  auto on_grid = [&](int k, bool coarse) { return (grid[static_cast<size_t>(k)] & (coarse ? 2 : 1)) != 0; };
-
-  auto process_run = [&](int begin, int len, bool full) {
-    auto index = [&](int j) { return wrap(begin + j); };
-    auto at = [&](int j) -> const Eval& { return ring[static_cast<size_t>(index(j))]; };
-    int jmax = 0;
-    for (int j = 1; j < len; ++j) {
-      if (at(j).depth > at(jmax).depth) jmax = j;
-    }
-    const double dmax = at(jmax).depth;
-    if (dmax <= 0.0) {
-      // Speculative only (not touching yet): the nearest point; for an axial face the grid
-      // points too, so that a face approached flat is held at more than one point.
-      push_candidate(at(jmax));
-      if (axial_face(at(jmax).feature)) {
-        const bool coarse_grid = 4 * len > 3 * n;
-        for (int j = 0; j < len; ++j) {
-          if (on_grid(index(j), coarse_grid) && j != jmax) push_candidate(at(j));
-        }
-      }
-      return;
-    }
-    const double band = (1.0 - tol) * dmax;
-    // Plateau around the deepest sample.
-    int lo = jmax, hi = jmax;
-    while ((full ? hi - lo + 1 < len : lo > 0) && at(lo - 1).depth >= band) --lo;
-    while ((full ? hi - lo + 1 < len : hi < len - 1) && at(hi + 1).depth >= band) ++hi;
-
-    // Deepest point, refined on the exact curve for circles.
-    Eval deepest = at(jmax);
-    const bool has_neighbours = full || (jmax > 0 && jmax < len - 1);
-    if (circle && has_neighbours && len >= 3) {
-      const double dm = at(jmax - 1).depth, d0 = dmax, dp = at(jmax + 1).depth;
-      const double curv = dm - 2.0 * d0 + dp;
-      if (curv < 0.0) {
-        const double delta = std::clamp(0.5 * (dm - dp) / curv, -1.0, 1.0);
-        const double param = profile.samples()[static_cast<size_t>(index(jmax))].param + delta * dparam;
-        const Eval r = eval_at(profile.sample_at(param));
-        if (r.hit && r.feature == deepest.feature && r.depth >= d0) deepest = r;
-      }
-    }
-    // Radial and chamfer contacts are lines along the wall; axial faces support over an area.
-    const bool radial = is_radial(deepest.feature) || is_chamfer(deepest.feature);
-    // On a circle a short plateau of a radial contact is one conformal contact (peg and bore
-    // of nearly equal radius): grid points on it would add near-parallel, redundant rows.
-    const bool conformal = circle && radial && hi - lo < n / 18;
-    // An axial face (with its skin) supports the peg wherever the run touches it: every grid
-    // point of the run, so that a resting face has a support that does not rock.
-    if (!radial) {
-      lo = 0;
-      hi = len - 1;
-    }
-    const bool coarse = 4 * len > 3 * n;
-    double grid_depth = 0.0;
-    int grid_points = 0;
-    if (!conformal) {
-      for (int j = lo; j <= hi; ++j) {
-        if (on_grid(index(j), coarse)) {
-          push_candidate(at(j));
-          grid_depth = std::max(grid_depth, at(j).depth);
-          ++grid_points;
-        }
-      }
-    }
-    // The deepest point unless the grid already carries the plateau's depth (flat contact).
-    if (grid_points == 0 || deepest.depth > (1.0 + tol) * grid_depth) push_candidate(deepest);
-    // The extremes of the contact region: a face's run ends (a crescent's horns reach beyond
-    // the grid), a polygon wall plateau's ends (a flat face on a flat wall).
-    if (!radial && !full) {
-      push_candidate(at(0));
-      push_candidate(at(len - 1));
-    } else if (radial && !circle && lo != hi) {
-      push_candidate(at(lo));
-      push_candidate(at(hi));
-    }
-    // Polygon corners beside the plateau that still carry half the depth (a slightly
-    // inclined flat contact).
-    if (!circle) {
-      for (int j = 0; j < len; ++j) {
-        if ((j < lo || j > hi) && on_grid(index(j), coarse) && at(j).depth >= 0.5 * dmax) push_candidate(at(j));
-      }
-    }
-  };
-
   if (start < 0) {
-    if (ring[0].hit) process_run(0, n, true);
+    if (ring[0].hit) reduce_run(RingRun{ring, grid, n, 0, n, true}, profile, eval_at);
     return;
   }
   int i = 0;
@@ -501,8 +410,107 @@ void PegHoleCollider::reduce_ring(const std::vector<Eval>& ring, const Profile& 
     }
     int len = 1;
     while (i + len < n && same(wrap(start + i + len), k)) ++len;
-    process_run(k, len, false);
+    reduce_run(RingRun{ring, grid, n, k, len, false}, profile, eval_at);
     i += len;
+  }
+}
+
+// Support points are material points on a fixed grid (circle: every 45 deg, every 90 deg
+// for a run around most of the ring; polygon: the corners), so that a flat contact's
+// support does not jump between ticks when its depths change by nanometres (that made
+// resting contact chatter).
+template <typename EvalAt>
+void PegHoleCollider::reduce_run(const RingRun& r, const Profile& profile, EvalAt& eval_at) noexcept {
+  int jmax = 0;
+  for (int j = 1; j < r.len; ++j) {
+    if (r.at(j).depth > r.at(jmax).depth) jmax = j;
+  }
+  const double dmax = r.at(jmax).depth;
+  if (dmax <= 0.0) {
+    // Speculative only (not touching yet): the nearest point; for an axial face the grid
+    // points too, so that a face approached flat is held at more than one point.
+    push_candidate(r.at(jmax));
+    if (axial_face(r.at(jmax).feature)) {
+      const bool coarse_grid = r.coarse();
+      for (int j = 0; j < r.len; ++j) {
+        if (r.on_grid(j, coarse_grid) && j != jmax) push_candidate(r.at(j));
+      }
+    }
+    return;
+  }
+  const double band = (1.0 - settings_.plateau_tolerance) * dmax;
+  // Plateau around the deepest sample.
+  int lo = jmax, hi = jmax;
+  while ((r.full ? hi - lo + 1 < r.len : lo > 0) && r.at(lo - 1).depth >= band) --lo;
+  while ((r.full ? hi - lo + 1 < r.len : hi < r.len - 1) && r.at(hi + 1).depth >= band) ++hi;
+  push_supports(r, !profile.is_polygon(), refine_deepest(r, profile, jmax, eval_at), lo, hi, dmax);
+}
+
+// The run's deepest sample, refined on the exact curve for circles.
+template <typename EvalAt>
+PegHoleCollider::Eval PegHoleCollider::refine_deepest(const RingRun& r, const Profile& profile, int jmax,
+                                                      EvalAt& eval_at) const noexcept {
+  Eval deepest = r.at(jmax);
+  const bool circle = !profile.is_polygon();
+  const bool has_neighbours = r.full || (jmax > 0 && jmax < r.len - 1);
+  if (circle && has_neighbours && r.len >= 3) {
+    const double dparam = 2.0 * std::numbers::pi / r.n;
+    const double dm = r.at(jmax - 1).depth, d0 = r.at(jmax).depth, dp = r.at(jmax + 1).depth;
+    const double curv = dm - 2.0 * d0 + dp;
+    if (curv < 0.0) {
+      const double delta = std::clamp(0.5 * (dm - dp) / curv, -1.0, 1.0);
+      const double param = profile.samples()[static_cast<size_t>(r.index(jmax))].param + delta * dparam;
+      const Eval e = eval_at(profile.sample_at(param));
+      if (e.hit && e.feature == deepest.feature && e.depth >= d0) deepest = e;
+    }
+  }
+  return deepest;
+}
+
+// The candidates of a touching run with plateau [lo, hi] around its deepest point.
+void PegHoleCollider::push_supports(const RingRun& r, bool circle, const Eval& deepest, int lo, int hi,
+                                    double dmax) noexcept {
+  const double tol = settings_.plateau_tolerance;
+  // Radial and chamfer contacts are lines along the wall; axial faces support over an area.
+  const bool radial = is_radial(deepest.feature) || is_chamfer(deepest.feature);
+  // On a circle a short plateau of a radial contact is one conformal contact (peg and bore
+  // of nearly equal radius): grid points on it would add near-parallel, redundant rows.
+  const bool conformal = circle && radial && hi - lo < r.n / 18;
+  // An axial face (with its skin) supports the peg wherever the run touches it: every grid
+  // point of the run, so that a resting face has a support that does not rock.
+  if (!radial) {
+    lo = 0;
+    hi = r.len - 1;
+  }
+  const bool coarse = r.coarse();
+  double grid_depth = 0.0;
+  int grid_points = 0;
+  if (!conformal) {
+    for (int j = lo; j <= hi; ++j) {
+      if (r.on_grid(j, coarse)) {
+        push_candidate(r.at(j));
+        grid_depth = std::max(grid_depth, r.at(j).depth);
+        ++grid_points;
+      }
+    }
+  }
+  // The deepest point unless the grid already carries the plateau's depth (flat contact).
+  if (grid_points == 0 || deepest.depth > (1.0 + tol) * grid_depth) push_candidate(deepest);
+  // The extremes of the contact region: a face's run ends (a crescent's horns reach beyond
+  // the grid), a polygon wall plateau's ends (a flat face on a flat wall).
+  if (!radial && !r.full) {
+    push_candidate(r.at(0));
+    push_candidate(r.at(r.len - 1));
+  } else if (radial && !circle && lo != hi) {
+    push_candidate(r.at(lo));
+    push_candidate(r.at(hi));
+  }
+  // Polygon corners beside the plateau that still carry half the depth (a slightly
+  // inclined flat contact).
+  if (!circle) {
+    for (int j = 0; j < r.len; ++j) {
+      if ((j < lo || j > hi) && r.on_grid(j, coarse) && r.at(j).depth >= 0.5 * dmax) push_candidate(r.at(j));
+    }
   }
 }
 

@@ -65,7 +65,21 @@ class OperatorModel {
   const Participant& participant() const { return p_; }
 
  private:
+  struct Tick;
   void enter(Activity a, double t) noexcept;
+  void update_motor_noise(double dt) noexcept;
+  void update_seen(const OperatorInput& in, double dt, double seen_depth) noexcept;
+  void servo_lateral(const Tick& k, const Eigen::Vector2d& goal_xy, double gain_scale) noexcept;
+  void move_z(const Tick& k, double target) noexcept;
+  void press_with(const Tick& k, double force) noexcept;
+  void relax_lateral(const Tick& k) noexcept;
+  void step_approach(const Tick& k) noexcept;
+  void step_descend(const Tick& k) noexcept;
+  void step_press(const Tick& k) noexcept;
+  void step_search(const Tick& k) noexcept;
+  void step_realign(const Tick& k) noexcept;
+  void step_wiggle(const Tick& k, Vector6& extra) noexcept;
+  void hand_wrench(const Tick& k, const Vector6& extra, OperatorOutput& out) const noexcept;
   double seen_height(const OperatorInput& in) const noexcept { return in.seen.offset_H.z(); }
 
   Participant p_;

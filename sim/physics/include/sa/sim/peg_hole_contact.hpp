@@ -182,6 +182,29 @@ class PegHoleCollider {
   template <typename EvalAt>
   void reduce_ring(const std::vector<Eval>& ring, const Profile& profile, const std::vector<std::uint8_t>& grid,
                    EvalAt&& eval_at) noexcept;
+  // A run of `len` ring samples from `begin` on (cyclic) with the same feature; `full`: the
+  // whole ring. grid[k]: bit 0 fine support grid, bit 1 coarse.
+  struct RingRun {
+    const std::vector<Eval>& ring;
+    const std::vector<std::uint8_t>& grid;
+    int n, begin, len;
+    bool full;
+    // Indices stay within (-n, 2n): wrap without a division.
+    int index(int j) const noexcept {
+      const int i = begin + j;
+      return i >= n ? i - n : (i < 0 ? i + n : i);
+    }
+    const Eval& at(int j) const noexcept { return ring[static_cast<size_t>(index(j))]; }
+    bool on_grid(int j, bool coarse) const noexcept {
+      return (grid[static_cast<size_t>(index(j))] & (coarse ? 2 : 1)) != 0;
+    }
+    bool coarse() const noexcept { return 4 * len > 3 * n; }  // a run around most of the ring
+  };
+  template <typename EvalAt>
+  void reduce_run(const RingRun& r, const Profile& profile, EvalAt& eval_at) noexcept;
+  template <typename EvalAt>
+  Eval refine_deepest(const RingRun& r, const Profile& profile, int jmax, EvalAt& eval_at) const noexcept;
+  void push_supports(const RingRun& r, bool circle, const Eval& deepest, int lo, int hi, double dmax) noexcept;
   void push_candidate(const Eval& e) noexcept;
   // Inside the bore shrunk by `shrink` / the peg grown by `grow` (m), by the cheap tests.
   bool inside_bore_fast(double x, double y, double shrink = 0.0) const noexcept;
