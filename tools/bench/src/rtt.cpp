@@ -123,95 +123,78 @@ int run_rtt_pong(uint32_t domain, double idle_timeout_s, const std::string& secu
   return 0;
 }
 
-RttResult run_rtt(const RttOptions& o) {
-  RttResult res;
-  const uint32_t domain = o.domain != 0 ? o.domain : 150 + static_cast<uint32_t>(getpid()) % 70;
-  const std::string xml = o.dds_xml.empty() ? dds::loopback_domain_xml() : o.dds_xml;
-  char tmpl[] = "/tmp/sa-rtt-XXXXXX";
-  const std::string dir = mkdtemp(tmpl);
-  const std::string xml_path = dir + "/cyclonedds.xml";
-  std::ofstream(xml_path) << xml;
+namespace {
 
-  // --- project side -------------------------------------------------------------
-  const std::string pong_cmd = env_prefix(xml_path, o.pong_netns) + o.self_exe + " bench rtt-pong --domain " +
-                               std::to_string(domain) + " --idle 3" +
-                               (o.security_dir.empty() ? "" : " --security " + o.security_dir) + " > " + dir +
-                               "/pong.log 2>&1 & echo $!";
-  const std::string pid_text = capture(pong_cmd);
-  const pid_t pong_pid = static_cast<pid_t>(std::atol(pid_text.c_str()));
-  {
-    if (!o.ping_netns.empty()) {
-      throw RuntimeError("--netns ping side must run inside its namespace (use `ip netns exec`)");
-    }
-    dds::DomainConfig dc{domain, false, xml, std::nullopt};
-    if (!o.security_dir.empty()) dc.security = dds::load_identity(o.security_dir, "rtt_ping");
-    dds::Participant p(dc);
-    dds::Writer<sa_msg_JointState> out(p, dds::topics::leader_joint_state(), {}, "rtt_ping");
-    dds::Reader<sa_msg_JointState> in(p, dds::topics::follower_joint_state());
-    dds::WaitSet ws(p);
-    ws.attach_data(in.handle());
-    const int64_t match_deadline = monotonic_now_ns() + 15 * kNsPerSec;
-    // The size probe's reader is local: wait for the remote one (two matches).
-    res.payload_bytes = serialized_size(p, out);
-    while ((out.matched_readers() < 1 || in.matched_writers() < 1) && monotonic_now_ns() < match_deadline) usleep(1000);
-    if (in.matched_writers() < 1) throw RuntimeError("rtt: the pong process was not discovered within 15 s");
+// The project's round trip: leader joint state out, the pong's echo on the follower topic
+// back; the per-second aggregation as ddsperf's.
+void ping_project(const RttOptions& o, uint32_t domain, const std::string& xml, RttResult& res) {
+  if (!o.ping_netns.empty()) {
+    throw RuntimeError("--netns ping side must run inside its namespace (use `ip netns exec`)");
+  }
+  dds::DomainConfig dc{domain, false, xml, std::nullopt};
+  if (!o.security_dir.empty()) dc.security = dds::load_identity(o.security_dir, "rtt_ping");
+  dds::Participant p(dc);
+  dds::Writer<sa_msg_JointState> out(p, dds::topics::leader_joint_state(), {}, "rtt_ping");
+  dds::Reader<sa_msg_JointState> in(p, dds::topics::follower_joint_state());
+  dds::WaitSet ws(p);
+  ws.attach_data(in.handle());
+  const int64_t match_deadline = monotonic_now_ns() + 15 * kNsPerSec;
+  // The size probe's reader is local: wait for the remote one (two matches).
+  res.payload_bytes = serialized_size(p, out);
+  while ((out.matched_readers() < 1 || in.matched_writers() < 1) && monotonic_now_ns() < match_deadline) usleep(1000);
+  if (in.matched_writers() < 1) throw RuntimeError("rtt: the pong process was not discovered within 15 s");
 
-    std::vector<double> rtts;
-    std::vector<std::vector<double>> per_second(1);
-    int64_t next_second = monotonic_now_ns() + kNsPerSec;
-    uint64_t lost = 0, k = 0;
-    const int64_t end = monotonic_now_ns() + s_to_ns(o.duration_s);
-    sa_msg_JointState s{};
-    for (int j = 0; j < 7; ++j) s.q[j] = 0.1 * j;
-    while (monotonic_now_ns() < end) {
-      ++k;
-      s.dq[0] = static_cast<double>(k);
-      const int64_t t0 = monotonic_now_ns();
-      out.publish(s, t0);
-      bool got = false;
-      while (!got) {
-        if (ws.wait(DDS_MSECS(100)) == 0) break;
-        in.take_each([&](const sa_msg_JointState& b, const dds_sample_info_t&) {
-          if (b.dq[0] == static_cast<double>(k)) got = true;
-        });
-      }
-      const int64_t t1 = monotonic_now_ns();
-      if (!got) {
-        ++lost;
-        continue;
-      }
-      if (t1 >= next_second) {
-        per_second.emplace_back();
-        next_second += kNsPerSec;
-      }
-      if (k > o.warmup) {
-        rtts.push_back(1e-3 * static_cast<double>(t1 - t0));
-        per_second.back().push_back(rtts.back());
-      }
+  std::vector<double> rtts;
+  std::vector<std::vector<double>> per_second(1);
+  int64_t next_second = monotonic_now_ns() + kNsPerSec;
+  uint64_t lost = 0, k = 0;
+  const int64_t end = monotonic_now_ns() + s_to_ns(o.duration_s);
+  sa_msg_JointState s{};
+  for (int j = 0; j < 7; ++j) s.q[j] = 0.1 * j;
+  while (monotonic_now_ns() < end) {
+    ++k;
+    s.dq[0] = static_cast<double>(k);
+    const int64_t t0 = monotonic_now_ns();
+    out.publish(s, t0);
+    bool got = false;
+    while (!got) {
+      if (ws.wait(DDS_MSECS(100)) == 0) break;
+      in.take_each([&](const sa_msg_JointState& b, const dds_sample_info_t&) {
+        if (b.dq[0] == static_cast<double>(k)) got = true;
+      });
     }
-    res.project = summarize(rtts, lost);
-    res.project_all_p99_us = res.project.p99_us;
-    // Aggregate exactly as ddsperf's figures are: per-second percentiles, the first
-    // second dropped, count-weighted median over the seconds.
-    std::vector<std::tuple<double, double, double, uint64_t>> secs;
-    for (size_t i = 1; i < per_second.size(); ++i) {
-      if (per_second[i].empty()) continue;
-      secs.emplace_back(percentile(per_second[i], 0.5), percentile(per_second[i], 0.99), 0.0, per_second[i].size());
+    const int64_t t1 = monotonic_now_ns();
+    if (!got) {
+      ++lost;
+      continue;
     }
-    if (!secs.empty()) {
-      res.project.p50_us = weighted_median(secs, 0);
-      res.project.p99_us = weighted_median(secs, 1);
+    if (t1 >= next_second) {
+      per_second.emplace_back();
+      next_second += kNsPerSec;
+    }
+    if (k > o.warmup) {
+      rtts.push_back(1e-3 * static_cast<double>(t1 - t0));
+      per_second.back().push_back(rtts.back());
     }
   }
-  if (pong_pid > 0) {
-    kill(pong_pid, SIGTERM);
+  res.project = summarize(rtts, lost);
+  res.project_all_p99_us = res.project.p99_us;
+  // Aggregate exactly as ddsperf's figures are: per-second percentiles, the first
+  // second dropped, count-weighted median over the seconds.
+  std::vector<std::tuple<double, double, double, uint64_t>> secs;
+  for (size_t i = 1; i < per_second.size(); ++i) {
+    if (per_second[i].empty()) continue;
+    secs.emplace_back(percentile(per_second[i], 0.5), percentile(per_second[i], 0.99), 0.0, per_second[i].size());
   }
-  if (!o.ddsperf) {
-    std::system(("rm -rf " + dir).c_str());
-    return res;
+  if (!secs.empty()) {
+    res.project.p50_us = weighted_median(secs, 0);
+    res.project.p99_us = weighted_median(secs, 1);
   }
+}
 
-  // --- ddsperf side: same payload size, best effort, waitset triggering ----------
+// ddsperf's round trip with the same payload size, best effort, waitset triggering.
+void ping_ddsperf(const RttOptions& o, uint32_t domain, const std::string& xml_path, const std::string& dir,
+                  RttResult& res) {
   const int dur = std::max(2, static_cast<int>(std::lround(o.duration_s)) + 1);
   const std::string common = " -D " + std::to_string(dur) + " -u -i " + std::to_string(domain) + " ";
   const std::string dpong = env_prefix(xml_path, o.pong_netns) + "ddsperf" +
@@ -246,6 +229,30 @@ RttResult run_rtt(const RttOptions& o) {
   } else {
     res.ddsperf_note = "ddsperf produced no latency lines: " + out.substr(0, 300);
   }
+}
+
+}  // namespace
+
+RttResult run_rtt(const RttOptions& o) {
+  RttResult res;
+  const uint32_t domain = o.domain != 0 ? o.domain : 150 + static_cast<uint32_t>(getpid()) % 70;
+  const std::string xml = o.dds_xml.empty() ? dds::loopback_domain_xml() : o.dds_xml;
+  char tmpl[] = "/tmp/sa-rtt-XXXXXX";
+  const std::string dir = mkdtemp(tmpl);
+  const std::string xml_path = dir + "/cyclonedds.xml";
+  std::ofstream(xml_path) << xml;
+
+  const std::string pong_cmd = env_prefix(xml_path, o.pong_netns) + o.self_exe + " bench rtt-pong --domain " +
+                               std::to_string(domain) + " --idle 3" +
+                               (o.security_dir.empty() ? "" : " --security " + o.security_dir) + " > " + dir +
+                               "/pong.log 2>&1 & echo $!";
+  const std::string pid_text = capture(pong_cmd);
+  const pid_t pong_pid = static_cast<pid_t>(std::atol(pid_text.c_str()));
+  ping_project(o, domain, xml, res);
+  if (pong_pid > 0) {
+    kill(pong_pid, SIGTERM);
+  }
+  if (o.ddsperf) ping_ddsperf(o, domain, xml_path, dir, res);
   std::system(("rm -rf " + dir).c_str());
   return res;
 }
