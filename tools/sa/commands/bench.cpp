@@ -150,11 +150,67 @@ int run_rtt_secure(double duration, uint32_t domain, bool json) {
   return ok ? 0 : 1;
 }
 
-void setup(CLI::App& app) {
-  auto* bench = sa::tools::ensure_subcommand(app, "bench", "Benchmarks (figures next to their anchors)");
-  bench->require_subcommand(1);
-  sa::tools::add_bench_sim(*bench);
+void print_rtt(const sa::bench::RttResult& r, bool json) {
+  const double r50 = r.ddsperf.p50_us > 0 ? r.project.p50_us / r.ddsperf.p50_us : 0.0;
+  const double r99 = r.ddsperf.p99_us > 0 ? r.project.p99_us / r.ddsperf.p99_us : 0.0;
+  if (json) {
+    print_json({{"project_p50_us", r.project.p50_us},
+                {"project_p99_us", r.project.p99_us},
+                {"ddsperf_p50_us", r.ddsperf.p50_us},
+                {"ddsperf_p99_us", r.ddsperf.p99_us},
+                {"ratio_p50", r50},
+                {"ratio_p99", r99},
+                {"payload_bytes", r.payload_bytes},
+                {"project_samples", r.project.count},
+                {"project_lost", r.project.lost},
+                {"ddsperf_samples", r.ddsperf.count},
+                {"project_p99_all_us", r.project_all_p99_us}});
+  } else {
+    std::printf("round trip, %u-byte sample, best effort, loopback (target ratio <= 1.5)\n", r.payload_bytes);
+    std::printf("  %-10s p50 %8.1f us  p99 %8.1f us  (%llu round trips, %llu lost)\n", "sa::dds", r.project.p50_us,
+                r.project.p99_us, static_cast<unsigned long long>(r.project.count),
+                static_cast<unsigned long long>(r.project.lost));
+    std::printf("  %-10s p50 %8.1f us  p99 %8.1f us  (%llu round trips)\n", "ddsperf", r.ddsperf.p50_us,
+                r.ddsperf.p99_us, static_cast<unsigned long long>(r.ddsperf.count));
+    std::printf("  ratio      p50 %8.2f     p99 %8.2f\n", r50, r99);
+    std::printf("  both sides: per-second percentiles, count-weighted median over the seconds (sa::dds p99 over\n"
+                "  all round trips: %.1f us)\n  note: %s\n", r.project_all_p99_us, r.ddsperf_note.c_str());
+  }
+}
 
+void print_loop(const sa::bench::LoopResult& without, const sa::bench::LoopResult& with, bool json, double duration) {
+  if (json) {
+    auto one = [](const sa::bench::LoopResult& r) {
+      nlohmann::ordered_json j = {{"jitter_p50_us", r.jitter_p50_us}, {"jitter_p99_us", r.jitter_p99_us},
+                                  {"jitter_max_us", r.jitter_max_us}, {"periods", r.periods},
+                                  {"overruns", r.overruns},         {"sched_fifo", r.fifo},
+                                  {"memory_locked", r.memory_locked}, {"cpu", r.cpu}};
+      if (r.cyclictest_max_us) {
+        j["cyclictest_avg_us"] = *r.cyclictest_avg_us;
+        j["cyclictest_max_us"] = *r.cyclictest_max_us;
+        j["cyclictest"] = r.cyclictest_command;
+      }
+      return j;
+    };
+    print_json(nlohmann::ordered_json{{"rate_hz", 1000}, {"without_setup", one(without)}, {"with_setup", one(with)}});
+  } else {
+    std::printf("1 kHz loop, %.0f s per run (target p99 < 100 us)\n", duration);
+    for (const auto* r : {&without, &with}) {
+      std::printf("%s set-up: %s, %llu periods\n", r == &without ? "without" : "with   ", r->setup.c_str(),
+                  static_cast<unsigned long long>(r->periods));
+      std::printf("  period jitter  p50 %6.1f us  p99 %6.1f us  max %7.1f us  overruns %llu\n", r->jitter_p50_us,
+                  r->jitter_p99_us, r->jitter_max_us, static_cast<unsigned long long>(r->overruns));
+      if (r->cyclictest_max_us) {
+        std::printf("  cyclictest     avg %6.1f us               max %7.1f us  (%s)\n", *r->cyclictest_avg_us,
+                    *r->cyclictest_max_us, r->cyclictest_command.c_str());
+      } else {
+        std::printf("  anchor: %s\n", r->anchor_note.c_str());
+      }
+    }
+  }
+}
+
+void add_rtt(CLI::App& bench) {
   struct RttArgs {
     double duration = 5.0;
     bool json = false;
@@ -165,7 +221,7 @@ void setup(CLI::App& app) {
     std::string pong_netns, dds_xml, security;
   };
   auto ra = std::make_shared<RttArgs>();
-  auto* rtt = bench->add_subcommand(
+  auto* rtt = bench.add_subcommand(
       "rtt", "Two-process round trip of a 7-joint state sample through sa::dds, next to ddsperf ping-pong");
   rtt->add_option("--duration", ra->duration, "Seconds per side (default 5)");
   rtt->add_option("--domain", ra->domain, "DDS domain (default: derived from the pid)");
@@ -193,41 +249,20 @@ void setup(CLI::App& app) {
     o.pong_netns = ra->pong_netns;
     if (!ra->dds_xml.empty()) o.dds_xml = read_text(ra->dds_xml);
     const auto r = sa::bench::run_rtt(o);
-    const double r50 = r.ddsperf.p50_us > 0 ? r.project.p50_us / r.ddsperf.p50_us : 0.0;
-    const double r99 = r.ddsperf.p99_us > 0 ? r.project.p99_us / r.ddsperf.p99_us : 0.0;
-    if (ra->json) {
-      print_json({{"project_p50_us", r.project.p50_us},
-                  {"project_p99_us", r.project.p99_us},
-                  {"ddsperf_p50_us", r.ddsperf.p50_us},
-                  {"ddsperf_p99_us", r.ddsperf.p99_us},
-                  {"ratio_p50", r50},
-                  {"ratio_p99", r99},
-                  {"payload_bytes", r.payload_bytes},
-                  {"project_samples", r.project.count},
-                  {"project_lost", r.project.lost},
-                  {"ddsperf_samples", r.ddsperf.count},
-                  {"project_p99_all_us", r.project_all_p99_us}});
-    } else {
-      std::printf("round trip, %u-byte sample, best effort, loopback (target ratio <= 1.5)\n", r.payload_bytes);
-      std::printf("  %-10s p50 %8.1f us  p99 %8.1f us  (%llu round trips, %llu lost)\n", "sa::dds", r.project.p50_us,
-                  r.project.p99_us, static_cast<unsigned long long>(r.project.count),
-                  static_cast<unsigned long long>(r.project.lost));
-      std::printf("  %-10s p50 %8.1f us  p99 %8.1f us  (%llu round trips)\n", "ddsperf", r.ddsperf.p50_us,
-                  r.ddsperf.p99_us, static_cast<unsigned long long>(r.ddsperf.count));
-      std::printf("  ratio      p50 %8.2f     p99 %8.2f\n", r50, r99);
-      std::printf("  both sides: per-second percentiles, count-weighted median over the seconds (sa::dds p99 over\n"
-                  "  all round trips: %.1f us)\n  note: %s\n", r.project_all_p99_us, r.ddsperf_note.c_str());
-    }
+    print_rtt(r, ra->json);
     sa::tools::set_exit_code(r.project.count > 0 && r.ddsperf.count > 0 ? 0 : 1);
   });
 
-  auto* pong = bench->add_subcommand("rtt-pong", "Echo side of `sa bench rtt`");
+  auto* pong = bench.add_subcommand("rtt-pong", "Echo side of `sa bench rtt`");
   pong->group("");
   pong->add_option("--domain", ra->domain)->required();
   pong->add_option("--idle", ra->idle, "Exit after this many seconds without a ping");
   pong->add_option("--security", ra->security, "Security directory (identity rtt_pong)");
   pong->callback([ra] { sa::tools::set_exit_code(sa::bench::run_rtt_pong(ra->domain, ra->idle, ra->security)); });
 
+}
+
+void add_loop(CLI::App& bench) {
   struct LoopArgs {
     double duration = 10.0;
     int fifo = 80;
@@ -236,7 +271,7 @@ void setup(CLI::App& app) {
     bool no_anchor = false;
   };
   auto la = std::make_shared<LoopArgs>();
-  auto* loop = bench->add_subcommand(
+  auto* loop = bench.add_subcommand(
       "loop", "Period jitter of the real-time executor at 1 kHz without and with the real-time set-up, next to "
               "cyclictest run the same way");
   loop->add_option("--duration", la->duration, "Seconds per run (default 10)");
@@ -255,36 +290,17 @@ void setup(CLI::App& app) {
     const auto without = sa::bench::run_loop(o);
     o.setup = true;
     const auto with = sa::bench::run_loop(o);
-    if (la->json) {
-      auto one = [](const sa::bench::LoopResult& r) {
-        nlohmann::ordered_json j = {{"jitter_p50_us", r.jitter_p50_us}, {"jitter_p99_us", r.jitter_p99_us},
-                                    {"jitter_max_us", r.jitter_max_us}, {"periods", r.periods},
-                                    {"overruns", r.overruns},         {"sched_fifo", r.fifo},
-                                    {"memory_locked", r.memory_locked}, {"cpu", r.cpu}};
-        if (r.cyclictest_max_us) {
-          j["cyclictest_avg_us"] = *r.cyclictest_avg_us;
-          j["cyclictest_max_us"] = *r.cyclictest_max_us;
-          j["cyclictest"] = r.cyclictest_command;
-        }
-        return j;
-      };
-      print_json(nlohmann::ordered_json{{"rate_hz", 1000}, {"without_setup", one(without)}, {"with_setup", one(with)}});
-    } else {
-      std::printf("1 kHz loop, %.0f s per run (target p99 < 100 us)\n", la->duration);
-      for (const auto* r : {&without, &with}) {
-        std::printf("%s set-up: %s, %llu periods\n", r == &without ? "without" : "with   ", r->setup.c_str(),
-                    static_cast<unsigned long long>(r->periods));
-        std::printf("  period jitter  p50 %6.1f us  p99 %6.1f us  max %7.1f us  overruns %llu\n", r->jitter_p50_us,
-                    r->jitter_p99_us, r->jitter_max_us, static_cast<unsigned long long>(r->overruns));
-        if (r->cyclictest_max_us) {
-          std::printf("  cyclictest     avg %6.1f us               max %7.1f us  (%s)\n", *r->cyclictest_avg_us,
-                      *r->cyclictest_max_us, r->cyclictest_command.c_str());
-        } else {
-          std::printf("  anchor: %s\n", r->anchor_note.c_str());
-        }
-      }
-    }
+    print_loop(without, with, la->json, la->duration);
   });
+}
+
+void setup(CLI::App& app) {
+  auto* bench = sa::tools::ensure_subcommand(app, "bench", "Benchmarks (figures next to their anchors)");
+  bench->require_subcommand(1);
+  sa::tools::add_bench_sim(*bench);
+
+  add_rtt(*bench);
+  add_loop(*bench);
 }
 
 }  // namespace
