@@ -29,12 +29,20 @@ Params::Params(YAML::Node node, std::string source, std::string file)
   if (node_ && !node_.IsNull() && !node_.IsMap()) {
     throw ConfigError(yaml_location(node_, file_) + ": " + source_ + ": parameters must be a map of key: value");
   }
+  if (node_ && node_.IsMap()) {
+    for (const auto& kv : node_) {
+      if (!kv.first.IsScalar()) {
+        throw ConfigError(yaml_location(kv.first, file_.empty() ? source_ : file_) + ": " + source_ +
+                          ": a key must be a plain name, not a list or a map");
+      }
+    }
+  }
 }
 
 std::string Params::where(std::string_view key) const {
   if (node_ && node_.IsMap()) {
     for (const auto& kv : node_) {
-      if (kv.first.as<std::string>() == key) return yaml_location(kv.first, file_.empty() ? source_ : file_);
+      if (kv.first.IsScalar() && kv.first.Scalar() == key) return yaml_location(kv.first, file_.empty() ? source_ : file_);
     }
   }
   return file_.empty() ? source_ : yaml_location(node_, file_);

@@ -55,6 +55,12 @@ Chamfer read_chamfer(Params& p, Chamfer c) {
   return c;
 }
 
+// A map key as a plain name; a complex key (`? [a, b]`) is an error at its place.
+std::string key_name(const YAML::Node& key, const std::string& file) {
+  if (!key.IsScalar()) throw ConfigError(yaml_location(key, file) + ": a key must be a plain name, not a list or a map");
+  return key.Scalar();
+}
+
 void read_material_map(const YAML::Node& mnode, const std::string& file, Materials& m) {
   if (!mnode) return;
   if (!mnode.IsMap()) {
@@ -62,7 +68,7 @@ void read_material_map(const YAML::Node& mnode, const std::string& file, Materia
                       "poisson_ratio, process}");
   }
   for (const auto& kv : mnode) {
-    const std::string name = kv.first.as<std::string>();
+    const std::string name = key_name(kv.first, file);
     Params one(kv.second, "material " + name, file);
     Material mat;
     mat.where = yaml_location(kv.first, file);
@@ -83,7 +89,7 @@ void read_materials(const YAML::Node& root, const std::string& file, Materials& 
   if (pnode && !pnode.IsMap()) throw ConfigError(yaml_location(pnode, file) + ": processes must be a map of name: {chamfer_mm, ...}");
   if (pnode) {
     for (const auto& kv : pnode) {
-      const std::string name = kv.first.as<std::string>();
+      const std::string name = key_name(kv.first, file);
       Params one(kv.second, "process " + name, file);
       Process pr;
       pr.chamfer.width = one.get("chamfer_mm", 0.0, 0.0, 20.0) * kMm;
@@ -98,7 +104,7 @@ void read_materials(const YAML::Node& root, const std::string& file, Materials& 
   if (fnode && !fnode.IsMap()) throw ConfigError(yaml_location(fnode, file) + ": friction must be a map 'a/b: mu'");
   if (fnode) {
     for (const auto& kv : fnode) {
-      const std::string key = kv.first.as<std::string>();
+      const std::string key = key_name(kv.first, file);
       const auto slash = key.find('/');
       const std::string where = yaml_location(kv.first, file);
       if (slash == std::string::npos) throw ConfigError(where + ": friction key '" + key + "' must be 'material/material'");

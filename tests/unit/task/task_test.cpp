@@ -206,6 +206,10 @@ TEST(Task, BadFilesFailWithFileAndLine) {
   expect_error(dir, "shape: circle\n" + ok_peg + "hole: {depth_mm: 30}\nsuccess_depth_mm: 40\n", "bad.yaml:4",
                "exceeds hole.depth_mm");
   expect_error(dir, "shape: circle\npeg: [1, 2\n", "bad.yaml:", "YAML syntax error");
+  // Found by the task fuzzer: a complex key threw yaml-cpp's conversion error out of the loader.
+  expect_error(dir, "? {a: b}\nshape: circle\n" + ok_peg, "bad.yaml:1", "a key must be a plain name");
+  expect_error(dir, "shape: circle\npeg: {size_mm: 40, ? [x]: 1, material: PLA}\n", "bad.yaml:2",
+               "a key must be a plain name");
   EXPECT_THROW(load_task("no_such_task"), ConfigError);
 }
 
