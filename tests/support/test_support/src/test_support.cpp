@@ -1,7 +1,9 @@
 #include "sa/test/support.hpp"
 
 #include <cerrno>
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -20,7 +22,24 @@ dds::QosOptions observer_qos() {
   return o;
 }
 
-uint32_t unique_domain() { return 100 + static_cast<uint32_t>(getpid()) % 120; }
+// pid % 120 alone let two tests running side by side (ctest -j2) share a domain now and then
+// (an inspector test once measured a follower's wrenches): each process claims its domain with
+// an exclusive lock that lives as long as the process, starting from its pid's slot.
+uint32_t unique_domain() {
+  static const uint32_t domain = [] {
+    const uint32_t start = static_cast<uint32_t>(getpid()) % 120;
+    for (uint32_t i = 0; i < 120; ++i) {
+      const uint32_t d = 100 + (start + i) % 120;
+      const std::string lock = "/tmp/sa-test-domain-" + std::to_string(d) + ".lock";
+      const int fd = open(lock.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0666);
+      if (fd < 0) continue;
+      if (flock(fd, LOCK_EX | LOCK_NB) == 0) return d;  // fd stays open: the claim ends with the process
+      close(fd);
+    }
+    return 100 + start;
+  }();
+  return domain;
+}
 
 bool wait_for(const std::function<bool()>& pred, double timeout_s) {
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
