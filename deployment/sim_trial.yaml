@@ -66,7 +66,7 @@ processes:
     depends_on: [leader, follower]
     components:
       - type: operator
-        params: {task: "${task}", mode: "${method}", level: "${operator}", participant: "${participant}",
+        params: {task: "${task}", level: "${operator}", participant: "${participant}",
                  seed: "${seed}", study_seed: "${study_seed}"}
   - name: trial_monitor
     realtime: false

@@ -47,7 +47,7 @@ processes:
       # The simulated operator holds the leader arm; it sees the scene (ground truth from
       # the follower host, with its perception error) and feels the rendered force.
       - type: operator
-        params: {task: "${task}", mode: "${method}", level: "${operator}", participant: "${participant}",
+        params: {task: "${task}", level: "${operator}", participant: "${participant}",
                  seed: "${seed}", study_seed: "${study_seed}"}
       # What the operator's screen gets from the follower host's camera.
       - type: camera_monitor

@@ -50,7 +50,7 @@ processes:
       - type: leader_sim            # (3) the real leader arm's driver, when it exists
         params: {task: "${task}", start: {offset_mm: [-30, 40, 60]}, sensing: {seed: "${seed}"}}
       - type: operator              # (3) remove when a person holds the real leader arm
-        params: {task: "${task}", mode: "${method}", level: "${operator}", participant: "${participant}",
+        params: {task: "${task}", level: "${operator}", participant: "${participant}",
                  seed: "${seed}", study_seed: "${study_seed}"}
       - type: camera_monitor        # frame rate and latency of the follower PC's cameras
         params: {cameras: [front]}

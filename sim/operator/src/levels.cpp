@@ -64,14 +64,22 @@ Participant sample_participant(Level level, uint32_t id, uint64_t seed) {
   // already give (docs/operator_model.md). (Novice 50 / expert 35 mm/s had no source and made
   // experts' approach the slower one.)
   p.move_speed = draw({0.04, 0.04, 0.04});
-  p.visual_gain = draw({3.0, 4.0, 5.0});
+  // People adapt their visual-correction gain to their own delay (McRuer & Jex 1967's
+  // crossover model: the loop's crossover frequency times the delay stays near 1), so what a
+  // participant draws is that product; the level means are those of 3 /s at 300 ms, 4 /s at
+  // 250 ms and 5 /s at 200 ms. (Drawn apart, a slow eye with a high gain made a loop that
+  // oscillated: an expert at 366 ms and 4.75 /s swung the peg 20 mm above the hole for 60 s.)
+  p.visual_gain = draw({0.9, 1.0, 1.0}) / p.reaction_delay_s;
   p.push_force_n = draw({14.0, 11.0, 9.0});
   p.push_force_cv = draw({0.25, 0.15, 0.08});
   p.unilateral_press_m = draw({3.5e-3, 2.5e-3, 1.5e-3});
   p.patience_s = draw({2.5, 1.8, 1.2});
   p.hand_wiggle_nm = draw({0.15, 0.25, 0.35});
   p.realign_gain = std::clamp(draw({0.3, 0.5, 0.7}), 0.0, 0.95);
-  p.search_radius_m = draw({0.6e-3, 0.45e-3, 0.3e-3});
+  // Drawn last, so that the participants' earlier parameters stay what they were.
+  // One maximum and one reflex latency for every level: no source separates the levels.
+  p.max_hand_force_n = draw({40.0, 40.0, 40.0});
+  p.reflex_latency_s = std::clamp(draw({0.075, 0.075, 0.075}), 0.05, 0.10);
   return p;
 }
 

@@ -20,13 +20,16 @@ constexpr double kStillFor = 0.3;         // s: ... for this long before the des
 constexpr double kSpeedBaseline = 0.3;    // s between the frames the seen speed is taken from
 constexpr double kSeenInBore = 1.0e-3;    // m of seen depth: the peg is in, stop steering it
 constexpr double kContactFelt = 1.5;      // N pressing that counts as "I touched something"
+constexpr double kResistFelt = 0.3;       // N: or this much, with the grip held still ...
+constexpr double kStillGrip = 1.0e-3;     // m/s: ... slower than this
 constexpr double kProgress = 0.3e-3;      // m of (filtered) seen depth gain that counts as progress
 constexpr double kDepthFilterS = 0.3;     // s, the eye's smoothing of the seen depth
 constexpr double kSearchTime = 2.5;       // s of circling
 constexpr double kSearchForce = 2.0;      // N, light contact while feeling for the edge (1-3 N)
 constexpr double kSearchSigmas = 2.5;     // search radius in sd of the level's lateral bias
 constexpr double kBackOff = 1.5e-3;       // m, lift before straightening (1-2 mm)
-constexpr double kRealignTime = 0.8;      // s of backing off, straightening and re-entering
+constexpr double kLiftTime = 0.4;         // s of backing off before looking at the tilt
+constexpr double kReinsertTime = 0.4;     // s of re-entering after straightening
 constexpr double kReinsertGain = 0.8;     // re-insert with less force after a realign
 constexpr double kWiggleTime = 2.0;       // s of rocking
 // Reaching: minimum-jerk submovements (Flash & Hogan 1985), each as long as Fitts' law says
@@ -39,6 +42,22 @@ constexpr double kHoverBox = 2.0e-3;      // m, W: the size of the point above t
 constexpr double kFineReach = 5.0e-3;     // m: closer than this, corrections are continuous
 constexpr double kHoverMax = 1.5;         // s of trying to get the view still
 constexpr double kLinedUp = 1.0e-3;       // m, lateral: centred as far as two pixels of the views tell
+constexpr double kSettled = 0.010;        // m/s: the seen peg has stopped moving (for judging a move) ...
+constexpr double kSettleMax = 1.0;        // s: ... or waited this long after the move
+// Finding the hole by feel and sight: a drop of the grip (felt) or of the seen peg of about a
+// pixel during a search means the tip has found the edge; tilt and slide tilts the peg a few
+// degrees toward the believed centre and slides across it slowly.
+constexpr double kCatchDrop = 0.5e-3;     // m
+constexpr double kSlideTilt = 0.05;       // rad (about 3 deg)
+constexpr double kSlideSpeed = 0.002;     // m/s
+constexpr double kTiltRamp = 0.4;         // s to tilt before sliding, and to straighten after
+constexpr double kSlideReach = 1.0e-3;    // m: slide at least this far past the believed centre
+// The reflex (long-latency stretch response, 50-100 ms): a felt push well above the intended
+// one, or the grip giving way fast, eases the push off.
+constexpr double kSpikeRatio = 2.0;       // felt push over intended that counts as a spike
+constexpr double kSpikeMin = 6.0;         // N: and at least this much
+constexpr double kGiveSpeed = 0.015;      // m/s of the grip dropping that counts as a give
+constexpr double kGiveKeep = 0.25;        // of the intended push kept through a give
 
 Eigen::Vector3d rotation_vector(const Eigen::Matrix3d& R) {
   const Eigen::AngleAxisd aa(R);
@@ -53,6 +72,7 @@ const char* to_string(Activity a) {
     case Activity::descend: return "descend";
     case Activity::press: return "press";
     case Activity::search: return "search";
+    case Activity::slide: return "tilt_slide";
     case Activity::realign: return "realign";
     case Activity::wiggle: return "wiggle";
     case Activity::harder: return "push_harder";
@@ -60,12 +80,28 @@ const char* to_string(Activity a) {
   return "?";
 }
 
-OperatorModel::OperatorModel(const Participant& p, uint64_t seed) : p_(p), rng_(seed) {}
+OperatorModel::OperatorModel(const Participant& p, uint64_t seed, double peg_corner_radius_m)
+    : p_(p), rng_(seed), yaw_deadband_(kPixel / std::max(peg_corner_radius_m, 1e-3)) {}
+
+double OperatorModel::grip_yaw(const Eigen::Isometry3d& H_T_L) noexcept {
+  const Eigen::Vector3d x = H_T_L.linear().col(0);
+  return std::atan2(x.y(), x.x());
+}
 
 void OperatorModel::reset(const Eigen::Isometry3d& H_T_L) {
   x_h_ = H_T_L.translation();
+  yaw_h_ = grip_yaw(H_T_L);
   orient_err_ = Eigen::Vector2d(p_.orientation_error_rad * n01_(rng_), p_.orientation_error_rad * n01_(rng_));
   orient_fix_.setZero();
+  slide_tilt_.setZero();
+  feels_contact_ = false;
+  aim_seen_xy_.setZero();
+  searches_ = 0;
+  reflexes_ = 0;
+  caught_at_ = -1.0;
+  slide_t0_ = -1.0;
+  for (auto& f : felt_hist_) f = Felt{};
+  felt_head_ = 0;
   force_noise_ = 0.0;
   push_gain_ = 1.0;
   reactions_ = 0;
@@ -108,14 +144,25 @@ void OperatorModel::step(const OperatorInput& in, double dt, OperatorOutput& out
   const double seen_depth = in.seen.valid ? -seen_height(in) : -1.0;
   update_motor_noise(dt);
 
-  // The felt force: what the hand has to exert to hold its intended position.
-  const Eigen::Vector3d f_hand = p_.hand_stiffness * (x_h_ - x_L) - p_.hand_damping * in.v_L.head<3>();
+  // The felt force: what the hand has to exert to hold its intended position (it cannot
+  // exert more than its maximum).
+  const Eigen::Vector3d f_hand = hand_force(in, Eigen::Vector3d::Zero());
   const double felt_push = -f_hand.z();  // pressing down, N
-  const double force = p_.push_force_n * push_gain_ * std::max(0.2, 1.0 + force_noise_);
+  const double force = std::min(p_.push_force_n * push_gain_ * std::max(0.2, 1.0 + force_noise_), p_.max_hand_force_n);
   update_seen(in, dt, seen_depth);
+  felt_hist_[felt_head_] = {t, felt_push, in.v_L.z()};
+  felt_head_ = (felt_head_ + 1) % kFeltHistory;
+  // Force feedback is learnt, not told: near the surface, feeling it push back (a felt push,
+  // or a lighter one that holds the grip still: without force feedback the grip goes where
+  // the hand aims and the push fades).
+  const bool resisted = felt_push > kContactFelt || (felt_push > kResistFelt && in.v_L.head<3>().norm() < kStillGrip);
+  if (activity_ != Activity::approach && resisted && (!in.seen.valid || seen_height(in) < kSlowBelow)) {
+    feels_contact_ = true;
+  }
   const bool seen_in_bore = in.seen.valid && seen_depth > kSeenInBore;
   const Tick k{in, dt, t, x_L, seen_depth, felt_push, force, seen_in_bore};
 
+  if (activity_ != Activity::approach && activity_ != Activity::descend) relax_yaw(k);
   Vector6 extra = Vector6::Zero();
   switch (activity_) {
     case Activity::approach: step_approach(k); break;
@@ -123,10 +170,38 @@ void OperatorModel::step(const OperatorInput& in, double dt, OperatorOutput& out
     case Activity::press:
     case Activity::harder: step_press(k); break;
     case Activity::search: step_search(k); break;
+    case Activity::slide: step_slide(k); break;
     case Activity::realign: step_realign(k); break;
     case Activity::wiggle: step_wiggle(k, extra); break;
   }
+  reflex(k);
   hand_wrench(k, extra, out);
+}
+
+// The reflex acts on what was felt one latency ago, on the push the hand holds now.
+void OperatorModel::reflex(const Tick& k) noexcept {
+  if (activity_ == Activity::approach) return;
+  const Felt* d = nullptr;
+  for (int i = 1; i < kFeltHistory; ++i) {
+    const Felt& f = felt_hist_[(felt_head_ - i + kFeltHistory) % kFeltHistory];
+    if (f.t < 0) break;
+    if (f.t <= k.t - p_.reflex_latency_s) {
+      d = &f;
+      break;
+    }
+  }
+  if (d == nullptr) return;
+  const bool light = activity_ == Activity::search || activity_ == Activity::slide;
+  const double intended = activity_ == Activity::descend ? kContactFelt : light ? std::min(kSearchForce, k.force) : k.force;
+  double keep = -1.0;  // the push to ease off to, N
+  if (d->push > std::max(kSpikeRatio * intended, kSpikeMin)) keep = intended;
+  if (d->vz < -kGiveSpeed && activity_ != Activity::descend) keep = kGiveKeep * intended;
+  if (keep < 0) return;
+  const double z_keep = k.x_L.z() - keep / p_.hand_stiffness;
+  if (x_h_.z() < z_keep) {
+    x_h_.z() = z_keep;
+    ++reflexes_;
+  }
 }
 
 // Slow motor noise: orientation holding error and force regulation error (OU processes).
@@ -182,15 +257,18 @@ void OperatorModel::move_z(const Tick& k, double target) noexcept {
   x_h_.z() += std::clamp(target - x_h_.z(), -kDescendSpeed * k.dt, kDescendSpeed * k.dt);
 }
 
-// Pressing with an intended force: regulated by feel when the leader renders the contact;
-// without feel, by sight: the hand aims a margin below where the peg is seen, so the aim
+// Pressing with an intended force: regulated by feel once the contact has been felt;
+// while nothing is felt, by sight: the hand aims a margin below where the peg is seen, so the aim
 // follows the peg down (the margin scales with the intended force).
 void OperatorModel::press_with(const Tick& k, double force) noexcept {
   double target;
-  if (k.in.feels_force) {
+  if (feels_contact_) {
     target = k.x_L.z() - force / p_.hand_stiffness;
   } else {
     target = (k.in.seen.valid ? seen_height(k.in) : k.x_L.z()) - p_.unilateral_press_m * force / p_.push_force_n;
+    // Pressing never lifts: a view biased upward would otherwise raise the aim, the peg with it,
+    // and the seen peg again (a runaway seen in a shared trial before contact was felt).
+    target = std::min(target, k.x_L.z());
   }
   move_z(k, target);
 }
@@ -199,6 +277,20 @@ void OperatorModel::press_with(const Tick& k, double force) noexcept {
 // laterally and follows the leader (no preload from a biased view).
 void OperatorModel::relax_lateral(const Tick& k) noexcept {
   x_h_.head<2>() += (k.x_L.head<2>() - x_h_.head<2>()) * std::min(1.0, 5.0 * k.dt);
+}
+
+// In contact the part is not twisted: the grip relaxes about the tool axis and follows the
+// leader (what the follower's contact renders turns it; the rotation is corrected in free
+// motion only, before the descent).
+void OperatorModel::relax_yaw(const Tick& k) noexcept {
+  yaw_h_ += std::remainder(grip_yaw(k.in.H_T_L) - yaw_h_, 2 * kPi) * std::min(1.0, 5.0 * k.dt);
+}
+
+// Turning the grip so that the seen peg lines up with the hole (a part that is not round):
+// slow continuous corrections of a seen rotation larger than a pixel at the corners.
+void OperatorModel::steer_yaw(const Tick& k) noexcept {
+  if (!k.in.seen.valid || std::abs(k.in.seen.yaw) < yaw_deadband_) return;
+  yaw_h_ -= 0.5 * p_.visual_gain * k.in.seen.yaw * k.dt;
 }
 
 void OperatorModel::step_approach(const Tick& k) noexcept {
@@ -215,18 +307,26 @@ void OperatorModel::step_approach(const Tick& k) noexcept {
     }
     return;
   }
-  // Look: the view shows the end of the last move after the reaction delay.
+  // Look: the view shows the end of the last move after the reaction delay; the next
+  // correction is judged on a settled view (intermittent visual control: a correction waits
+  // for the seen motion to end, or for kSettleMax), so a peg still swinging from the last
+  // move is not chased.
   if (!in.seen.valid || in.seen.captured_at < sub_end_) return;
+  const bool settled = seen_speed_ < kSettled || t - sub_end_ > kSettleMax;
   const Eigen::Vector3d err = Eigen::Vector3d(0, 0, kHover) - in.seen.offset_H;
   const bool lined_up = err.head<2>().norm() < kLinedUp && std::abs(err.z()) < kHoverBox;
+  const bool turned = std::abs(in.seen.yaw) < 2.0 * yaw_deadband_;
   if (err.norm() > kFineReach) {
+    if (!settled) return;
     // A reach: the next submovement moves the hand by the seen error (joint-mapped
     // teleoperation moves the peg as the hand).
     still_since_ = -1.0;
     const double d = err.norm();
     sub_T_ = std::max(kFittsA + kFittsB * std::log2(d / kHoverBox + 1.0), 1.875 * d / p_.move_speed);
+    // From where the hand is (proprioception of the grip), not from where it meant to be: a
+    // grip held back by the leader's resistance would otherwise wind the lag into every move.
     sub_from_ = x_h_;
-    sub_to_ = x_h_ + err;
+    sub_to_ = k.x_L + err;
     sub_t0_ = t;
     sub_active_ = true;
     fine_since_ = -1.0;
@@ -234,14 +334,15 @@ void OperatorModel::step_approach(const Tick& k) noexcept {
   }
   // Close to the target: continuous slow corrections of what can be seen (the last
   // millimetres are homed in on, not jumped), then hover until the view is still.
-  Eigen::Vector3d v = 0.5 * p_.visual_gain * err;
+  Eigen::Vector3d v = seen_speed_ < kSettled ? Eigen::Vector3d(0.5 * p_.visual_gain * err) : Eigen::Vector3d::Zero();
   if (err.head<2>().norm() < kPixel) v.head<2>().setZero();
   if (std::abs(err.z()) < 0.5 * kHoverBox) v.z() = 0.0;
   x_h_ += v * k.dt;
+  steer_yaw(k);
   // Hover until the view is still; a person who cannot get it still (their own tilt and
   // tremor keep the peg moving) goes down anyway once lined up after kHoverMax.
   if (fine_since_ < 0) fine_since_ = t;
-  if (lined_up && seen_speed_ < kStillSpeed) {
+  if (lined_up && turned && seen_speed_ < kStillSpeed) {
     if (still_since_ < 0) still_since_ = t;
     if (t - still_since_ >= kStillFor) enter(Activity::descend, t);
   } else {
@@ -253,18 +354,18 @@ void OperatorModel::step_approach(const Tick& k) noexcept {
 void OperatorModel::step_descend(const Tick& k) noexcept {
   const OperatorInput& in = k.in;
   const double t = k.t;
-  servo_lateral(k, Eigen::Vector2d::Zero(), 1.0);
+  servo_lateral(k, aim_seen_xy_, 1.0);
+  steer_yaw(k);
   x_h_.z() -= (in.seen.valid && seen_height(in) > kSlowBelow ? kDescendSpeed : kFinalSpeed) * k.dt;
-  const bool felt = in.feels_force && k.felt_push > kContactFelt;
-  // Without feel: the peg is seen at the surface, or seen to stop going down while the
-  // hand keeps descending (the depth estimate may be biased).
+  // Contact is felt (the leader pushes back) or seen: the peg at the surface, or seen to stop
+  // going down while the hand keeps descending (the depth estimate may be biased).
   if (in.seen.valid && seen_height(in) < stall_height_ - 0.5e-3) {
     stall_height_ = seen_height(in);
     stall_since_ = t;
   }
   const bool stalled = t - stall_since_ > 0.4 && t - entered_at_ > 0.6;
-  const bool seen_contact = !in.feels_force && in.seen.valid && (seen_height(in) < 0.3e-3 || stalled);
-  if (felt || seen_contact) {
+  const bool seen_contact = in.seen.valid && (seen_height(in) < 0.3e-3 || stalled);
+  if (feels_contact_ || seen_contact) {
     contact_grip_z_ = k.x_L.z();
     best_depth_ = k.seen_depth;
     enter(Activity::press, t);
@@ -276,17 +377,13 @@ void OperatorModel::step_press(const Tick& k) noexcept {
   if (k.seen_in_bore) {
     relax_lateral(k);
   } else {
-    servo_lateral(k, Eigen::Vector2d::Zero(), 0.3);
+    servo_lateral(k, aim_seen_xy_, 0.3);
   }
   press_with(k, k.force);
   if (!(k.t - last_progress_t_ > p_.patience_s)) return;
   ++reactions_;
   if (!k.seen_in_bore) {
-    // Not in: search around where the hole is believed to be, in the hand's own
-    // coordinates (where the peg would be seen centred).
-    search_center_ = k.x_L.head<2>();
-    if (k.in.seen.valid) search_center_ -= k.in.seen.offset_H.head<2>();
-    enter(Activity::search, k.t);
+    begin_search(k);
   } else if (reactions_ % 3 == 1) {
     enter(Activity::realign, k.t);
   } else if (reactions_ % 3 == 2) {
@@ -295,6 +392,42 @@ void OperatorModel::step_press(const Tick& k) noexcept {
     push_gain_ = std::min(push_gain_ + 0.3, 2.0);
     enter(Activity::harder, k.t);
   }
+}
+
+// Not in: search around where the hole is believed to be, in the hand's own coordinates
+// (where the peg would be seen at the aim); spiral and tilt-and-slide take turns.
+void OperatorModel::begin_search(const Tick& k) noexcept {
+  search_center_ = k.x_L.head<2>();
+  if (k.in.seen.valid) search_center_ -= k.in.seen.offset_H.head<2>() - aim_seen_xy_;
+  search_grip_z0_ = k.x_L.z();
+  search_depth0_ = filtered_depth_;
+  caught_at_ = -1.0;
+  slide_t0_ = -1.0;
+  ++searches_;
+  if (searches_ % 2 == 1) {
+    enter(Activity::search, k.t);
+    return;
+  }
+  // Tilt toward the believed centre and slide across it; from right over it, turn the
+  // direction a quarter each time.
+  const Eigen::Vector2d to_center = search_center_ - k.x_L.head<2>();
+  slide_dir_ = to_center.norm() > kPixel ? Eigen::Vector2d(to_center.normalized())
+                                         : Eigen::Vector2d(std::cos(0.5 * kPi * searches_), std::sin(0.5 * kPi * searches_));
+  enter(Activity::slide, k.t);
+}
+
+// The tip found the edge: the grip drops under a regulated push (felt) or the peg is seen
+// to drop (sight; smoothed depth, so one noisy frame does not count).
+bool OperatorModel::caught(const Tick& k) const noexcept {
+  const bool felt_drop = feels_contact_ && k.x_L.z() < search_grip_z0_ - kCatchDrop;
+  const bool seen_drop = filtered_depth_ > search_depth0_ + kCatchDrop;
+  return felt_drop || seen_drop;
+}
+
+// The hole is where the peg caught: aim there from now on (in seen offsets, so the eye's
+// bias is what gets corrected).
+void OperatorModel::relocalise(const Tick& k) noexcept {
+  if (k.in.seen.valid) aim_seen_xy_ = k.in.seen.offset_H.head<2>();
 }
 
 // A spiral around the believed centre, out to a few sd of one's own visual bias,
@@ -306,7 +439,53 @@ void OperatorModel::step_search(const Tick& k) noexcept {
   const Eigen::Vector2d goal = search_center_ + r * Eigen::Vector2d(std::cos(w * s), std::sin(w * s));
   x_h_.head<2>() += (goal - x_h_.head<2>()) * std::min(1.0, 10.0 * k.dt);
   press_with(k, std::min(kSearchForce, k.force));
-  if (k.seen_in_bore || s > kSearchTime) enter(Activity::press, k.t);
+  if (caught(k)) {
+    relocalise(k);
+    enter(Activity::press, k.t);
+  } else if (k.seen_in_bore || s > kSearchTime) {
+    enter(Activity::press, k.t);
+  }
+}
+
+// Tilt and slide: tilt the peg so that its edge toward the believed centre is the low one,
+// slide across the centre in light contact until that edge drops in (a catch), straighten,
+// then press on from there.
+void OperatorModel::step_slide(const Tick& k) noexcept {
+  const double s = k.t - entered_at_;
+  const Eigen::Vector2d tilt_full = kSlideTilt * Eigen::Vector2d(-slide_dir_.y(), slide_dir_.x());
+  const double reach = std::max(kSlideReach, kSearchSigmas * p_.lateral_bias_m);
+  press_with(k, std::min(kSearchForce, k.force));
+  if (caught_at_ < 0 && s < kTiltRamp) {
+    slide_tilt_ = tilt_full * (s / kTiltRamp);
+    return;
+  }
+  if (caught_at_ < 0) {
+    if (slide_t0_ < 0) {
+      // Tilted: the heights a catch is judged against are the tilted peg's.
+      slide_t0_ = k.t;
+      search_grip_z0_ = k.x_L.z();
+      search_depth0_ = filtered_depth_;
+    }
+    const Eigen::Vector2d from = search_center_ - reach * slide_dir_;
+    const double travel = std::min(2.0 * reach, kSlideSpeed * (k.t - slide_t0_));
+    const Eigen::Vector2d goal = from + travel * slide_dir_;
+    x_h_.head<2>() += (goal - x_h_.head<2>()) * std::min(1.0, 10.0 * k.dt);
+    if (caught(k)) {
+      relocalise(k);
+      caught_at_ = k.t;
+    } else if (travel >= 2.0 * reach) {
+      caught_at_ = k.t;  // across without a catch: straighten all the same
+    }
+    return;
+  }
+  // Straighten while pressing lightly, the grip relaxed sideways.
+  relax_lateral(k);
+  const double u = std::clamp((k.t - caught_at_) / kTiltRamp, 0.0, 1.0);
+  slide_tilt_ = tilt_full * (1.0 - u);
+  if (u >= 1.0) {
+    slide_tilt_.setZero();
+    enter(Activity::press, k.t);
+  }
 }
 
 // Back off 1-2 mm, straighten by what is seen of the tilt, then go in again with less force.
@@ -314,17 +493,24 @@ void OperatorModel::step_realign(const Tick& k) noexcept {
   const double s = k.t - entered_at_;
   if (s < k.dt * 1.5) {
     realign_z_ = k.x_L.z() + kBackOff;
-    orient_fix_ -= p_.realign_gain * k.in.seen.tilt;
-    orient_err_ *= (1.0 - p_.realign_gain);
+    straightened_at_ = -1.0;
     push_gain_ = std::max(0.5, push_gain_ * kReinsertGain);
   }
   relax_lateral(k);
-  if (s < 0.5 * kRealignTime) {
+  if (straightened_at_ < 0) {
     move_z(k, realign_z_);
-  } else {
-    press_with(k, k.force);
+    // Straighten by the tilt seen once lifted (a frame taken after the lift, one reaction
+    // delay later): the peg then is out of the wedge and the grasp unloaded, so what is seen
+    // is the tilt the hand holds, not the jam's.
+    if (s > kLiftTime && k.in.seen.valid && k.in.seen.captured_at >= entered_at_ + kLiftTime) {
+      orient_fix_ -= p_.realign_gain * k.in.seen.tilt;
+      orient_err_ *= (1.0 - p_.realign_gain);
+      straightened_at_ = k.t;
+    }
+    return;
   }
-  if (s > kRealignTime) enter(Activity::press, k.t);
+  press_with(k, k.force);
+  if (k.t - straightened_at_ > kReinsertTime) enter(Activity::press, k.t);
 }
 
 void OperatorModel::step_wiggle(const Tick& k, Vector6& extra) noexcept {
@@ -335,6 +521,23 @@ void OperatorModel::step_wiggle(const Tick& k, Vector6& extra) noexcept {
   relax_lateral(k);
   press_with(k, k.force);
   if (s > kWiggleTime) enter(Activity::press, k.t);
+}
+
+// The intended orientation: the peg down, the held tilt (holding error, realign corrections,
+// tilt-and-slide) and the intended yaw about the hole axis.
+Eigen::Matrix3d OperatorModel::intended_rotation() const noexcept {
+  const Eigen::Vector2d tilt = orient_err_ + orient_fix_ + slide_tilt_;
+  return (Eigen::AngleAxisd(tilt.x(), Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(tilt.y(), Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(yaw_h_, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+// The arm's translational impedance about the intended position, saturated at the
+// participant's maximum force.
+Eigen::Vector3d OperatorModel::hand_force(const OperatorInput& in, const Eigen::Vector3d& tremor) const noexcept {
+  Eigen::Vector3d f = p_.hand_stiffness * (x_h_ + tremor - in.H_T_L.translation()) - p_.hand_damping * in.v_L.head<3>();
+  if (f.norm() > p_.max_hand_force_n) f *= p_.max_hand_force_n / f.norm();
+  return f;
 }
 
 // Hand impedance about the intended pose, with tremor, plus `extra` (the wiggle).
@@ -349,21 +552,15 @@ void OperatorModel::hand_wrench(const Tick& k, const Vector6& extra, OperatorOut
       tremor[axis] += p_.tremor_amplitude_m / std::sqrt(1.5) * std::sin(2 * kPi * f * t + tremor_phase_[axis * 3 + j]);
     }
   }
-  const Eigen::Vector3d f = p_.hand_stiffness * (x_h_ + tremor - k.x_L) - p_.hand_damping * in.v_L.head<3>();
-  const Eigen::Vector2d tilt = orient_err_ + orient_fix_;
-  const Eigen::Matrix3d R_h = (Eigen::AngleAxisd(tilt.x(), Eigen::Vector3d::UnitX()) *
-                               Eigen::AngleAxisd(tilt.y(), Eigen::Vector3d::UnitY()) *
-                               Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitX()))
-                                  .toRotationMatrix();
-  // Only the tilt is held by the hand; rotation about the tool axis is left alone.
-  Eigen::Vector3d e = rotation_vector(R_h * in.H_T_L.linear().transpose());
-  e.z() = 0.0;
+  const Eigen::Vector3d f = hand_force(in, tremor);
+  const Eigen::Vector3d e = rotation_vector(intended_rotation() * in.H_T_L.linear().transpose());
   const Eigen::Vector3d m = p_.hand_rot_stiffness * e - p_.hand_rot_damping * in.v_L.tail<3>();
   out.wrench_H << f, m;
   out.wrench_H += extra;
   out.hand_target_H = x_h_;
   out.felt_force_H = f;
   out.activity = activity_;
+  out.presses_by_feel = feels_contact_;
 }
 
 }  // namespace sa::operator_model

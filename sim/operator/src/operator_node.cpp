@@ -1,5 +1,8 @@
 #include "sa/operator/operator_node.hpp"
 
+#include <cmath>
+#include <numbers>
+
 #include "sa/common/key_values.hpp"
 #include "sa/dds/topic_registry.hpp"
 #include "sa/operator/operator_model.hpp"
@@ -17,15 +20,16 @@ class OperatorNode final : public runtime::Component {
     const Level level = level_from_string(p.get_string("level", "expert", {"novice", "intermediate", "expert"}));
     const auto id = static_cast<uint32_t>(p.get_int("participant", 0, 0, 100000));
     const auto seed = static_cast<uint64_t>(p.get_int("seed", 1, 0));
-    const std::string mode = p.get_string("mode", "shared", {"unilateral", "bilateral", "shared"});
-    feels_force_ = mode != "unilateral";
+    // Not the method (SPEC §5): the person learns it from what the leader makes them feel.
     // The participant is a property of (study seed, level, id); the trial seed varies the rest.
     const auto study_seed = static_cast<uint64_t>(p.get_int("study_seed", 1, 0));
     participant_ = sample_participant(level, id, study_seed);
-    model_ = std::make_unique<OperatorModel>(participant_, seed * 7919 + 17);
-    perception_ = std::make_unique<Perception>(participant_, seed * 104729 + 3);
     start_delay_s_ = p.get("start_delay_s", 0.2, 0.0, 60.0);
     const task::Task task = task::load_task(p.get_string("task", "C"));
+    yaw_symmetry_ = task.peg_profile().rotational_symmetry();
+    model_ = std::make_unique<OperatorModel>(participant_, seed * 7919 + 17, task.peg_profile().circumradius());
+    perception_ = std::make_unique<Perception>(participant_, seed * 104729 + 3,
+                                               yaw_symmetry_ > 0 ? task.peg_profile().circumradius() : 0.0);
     O_T_H_ = task.O_T_H;
     robot_model::RobotDescription d = robot_model::panda_description();
     d.F_T_EE = task.peg_tool().F_T_EE;
@@ -34,9 +38,8 @@ class OperatorNode final : public runtime::Component {
     leader_in_ = ctx.reader(dds::topics::leader_robot_state());
     wrench_out_ = ctx.writer(dds::topics::leader_hand_wrench());
     state_out_ = ctx.writer(dds::topics::operator_state());
-    ctx.log().info("{} participant {} ({}), reaction {:.0f} ms, lateral error {:.2f} mm, tilt error {:.2f} deg",
-                   to_string(level), id, feels_force_ ? "feels force" : "no force feedback",
-                   1e3 * participant_.reaction_delay_s, 1e3 * participant_.lateral_bias_m,
+    ctx.log().info("{} participant {}, reaction {:.0f} ms, lateral error {:.2f} mm, tilt error {:.2f} deg",
+                   to_string(level), id, 1e3 * participant_.reaction_delay_s, 1e3 * participant_.lateral_bias_m,
                    participant_.orientation_error_rad * 57.2958);
   }
 
@@ -60,8 +63,15 @@ class OperatorNode final : public runtime::Component {
       const Eigen::Quaterniond qh(g.peg_quaternion_H[3], g.peg_quaternion_H[0], g.peg_quaternion_H[1],
                                   g.peg_quaternion_H[2]);
       // Tilt of the peg axis (z_P, pointing into the hole when aligned) from -z_H, about x_H, y_H.
-      const Eigen::Vector3d axis = qh.toRotationMatrix().col(2);
+      const Eigen::Matrix3d R_HP = qh.toRotationMatrix();
+      const Eigen::Vector3d axis = R_HP.col(2);
       tilt_ = Eigen::Vector2d(std::atan2(axis.y(), -axis.z()), -std::atan2(axis.x(), -axis.z()));
+      // Rotation about the hole axis to the nearest orientation the hole accepts.
+      if (yaw_symmetry_ > 0) {
+        const double period = 2.0 * std::numbers::pi / yaw_symmetry_;
+        const double psi = std::atan2(R_HP(1, 0), R_HP(0, 0));
+        yaw_ = psi - period * std::round(psi / period);
+      }
       have_truth_ = true;
     }
     if (!have_leader_ || !have_truth_) return;
@@ -76,8 +86,7 @@ class OperatorNode final : public runtime::Component {
     in.H_T_L = O_T_H_.inverse() * O_T_L;
     const Eigen::Matrix3d R_HO = O_T_H_.linear().transpose();
     in.v_L << R_HO * v_O.head<3>(), R_HO * v_O.tail<3>();
-    in.feels_force = feels_force_;
-    in.seen = perception_->update(t, tip_H_, tilt_);
+    in.seen = perception_->update(t, tip_H_, tilt_, yaw_);
     if (in.t < 0) return;  // the person has not started yet
     if (!started_) {
       model_->reset(in.H_T_L);
@@ -109,7 +118,9 @@ class OperatorNode final : public runtime::Component {
   std::unique_ptr<robot_model::RobotModel> arm_;
   robot_model::ModelData data_;
   Eigen::Isometry3d O_T_H_ = Eigen::Isometry3d::Identity();
-  bool feels_force_ = true, have_leader_ = false, have_truth_ = false, started_ = false;
+  int yaw_symmetry_ = 0;
+  double yaw_ = 0.0;
+  bool have_leader_ = false, have_truth_ = false, started_ = false;
   double start_delay_s_ = 0.2;
   int64_t t0_ = -1;
   Vector7 q_ = Vector7::Zero(), dq_ = Vector7::Zero();

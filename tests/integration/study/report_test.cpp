@@ -287,6 +287,13 @@ TEST_F(StudyReport, ReportShowsIntervalsCountsEfficiencyAndFailureReasons) {
   EXPECT_TRUE(has("| A | unilateral | 10 | 8 | 3 | 3 | 1 | 0 | 1 |")) << md;
   EXPECT_TRUE(has("| all tasks | unilateral | 14 | 11 | 3 | 6 | 1 | 0 | 1 |")) << md;
   EXPECT_TRUE(has("## Success within time")) << md;
+  // The sanity checks of a person's behaviour, from the same rows: 2 safety stops in 43
+  // trials; experts on A in bilateral 2 of 5; expert / novice medians with failures at 60 s.
+  EXPECT_TRUE(has("| safety stops ≤ 2 % of all trials | 2/43 (4.7 %) | **no** |")) << md;
+  EXPECT_TRUE(has("| bilateral: experts succeed on task A in ≥ 90 % | 2/5 (40 %) | **no** |")) << md;
+  EXPECT_TRUE(has("| unilateral: experts' median t_entire ≤ novices' | 60.0 / 60.0 s (successful only: – / 30.0 (n=3)) | "
+                  "yes |"))
+      << md;
   for (const char* f : {"success_rate.png", "stage_times.png", "levels.png", "success_within_time.png"}) {
     EXPECT_FALSE(file(f).empty()) << f;
   }

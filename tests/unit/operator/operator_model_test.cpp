@@ -26,8 +26,26 @@ Participant expert() {
 struct Scene {
   Eigen::Vector3d grip{-0.02, 0.01, 0.04};  // leader EE in H
   double floor_z = 0.0;                      // the peg stops here (the surface, or the bore's jam)
-  Eigen::Vector3d peg() const { return Eigen::Vector3d(grip.x(), grip.y(), std::max(grip.z(), floor_z)); }
+  // Optional: a bore of radius `bore_r` at the hole (0: the floor is everywhere), the eye's
+  // bias, and a rotation about the tool axis that can be seen (a part that is not round).
+  double bore_r = 0.0, bore_floor = -0.01;
+  Eigen::Vector3d seen_bias = Eigen::Vector3d::Zero();
+  double yaw = 0.0;
+  bool part_has_yaw = false;
+  double floor_at(const Eigen::Vector3d& p) const {
+    return bore_r > 0 && p.head<2>().norm() < bore_r ? bore_floor : floor_z;
+  }
+  Eigen::Vector3d peg() const { return Eigen::Vector3d(grip.x(), grip.y(), std::max(grip.z(), floor_at(grip))); }
 };
+
+Eigen::Isometry3d grip_pose(const Scene& scene) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = scene.grip;
+  T.linear() = (Eigen::AngleAxisd(scene.yaw, Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  return T;
+}
 
 // Runs the model until `until(out)` or `t_end`; returns the samples of hand target and peg.
 struct Sample {
@@ -35,6 +53,7 @@ struct Sample {
   Activity activity;
   Eigen::Vector3d hand, peg, grip;
   double speed;
+  OperatorOutput out;
 };
 template <class F, class G>
 std::vector<Sample> run(OperatorModel& m, Scene& scene, bool feels, double t_end, F&& script, G&& until) {
@@ -42,39 +61,47 @@ std::vector<Sample> run(OperatorModel& m, Scene& scene, bool feels, double t_end
   OperatorOutput o;
   Eigen::Vector3d last = scene.grip;
   Percept seen;
+  const Participant& p = m.participant();
   for (int i = 0; i * kDt < t_end; ++i) {
     const double t = i * kDt;
     script(t, scene);
     OperatorInput in;
     in.t = t;
-    in.H_T_L.translation() = scene.grip;
-    in.H_T_L.linear() = Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    in.H_T_L = grip_pose(scene);
     in.v_L.head<3>() = (scene.grip - last) / kDt;
     if (i % 33 == 0) {  // a camera frame (30 fps)
       seen.valid = true;
-      seen.offset_H = scene.peg();
+      seen.offset_H = scene.peg() + scene.seen_bias;
+      seen.yaw = scene.part_has_yaw ? scene.yaw : 0.0;
       seen.captured_at = t;
     }
     in.seen = seen;
-    in.feels_force = feels;
     m.step(in, kDt, o);
     last = scene.grip;
     // The leader follows the hand target (a stiff grip on a light arm: 20 ms lag); with
-    // force feedback the contact is rendered, so the leader stops where the peg stops.
+    // force feedback the contact is rendered, so the leader stops where the peg stops. The
+    // grip turns toward where the hand's torque about the tool axis holds it.
     scene.grip += (o.hand_target_H - scene.grip) * (kDt / 0.02);
-    if (feels) scene.grip.z() = std::max(scene.grip.z(), scene.floor_z);
-    out.push_back({t, o.activity, o.hand_target_H, scene.peg(), scene.grip, in.v_L.head<3>().norm()});
+    scene.yaw += o.wrench_H[5] / p.hand_rot_stiffness * (kDt / 0.02);
+    if (scene.bore_r > 0 && scene.grip.z() < 0 && scene.grip.head<2>().norm() > scene.bore_r) {
+      scene.grip.head<2>() *= scene.bore_r / scene.grip.head<2>().norm();  // the bore's wall
+    }
+    if (feels) scene.grip.z() = std::max(scene.grip.z(), scene.floor_at(scene.grip));
+    out.push_back({t, o.activity, o.hand_target_H, scene.peg(), scene.grip, in.v_L.head<3>().norm(), o});
     if (until(o)) break;
   }
   return out;
 }
 
+OperatorModel started(const Participant& p, uint64_t seed, const Scene& scene, double corner_radius = 0.02) {
+  OperatorModel m(p, seed, corner_radius);
+  m.reset(grip_pose(scene));
+  return m;
+}
+
 TEST(OperatorModel, ReachesInOneSmoothMoveHoversStillAndDescendsSlowlyNearContact) {
-  OperatorModel m(expert(), 7);
   Scene scene;
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.translation() = scene.grip;
-  m.reset(T);
+  OperatorModel m = started(expert(), 7, scene);
   const auto s = run(m, scene, true, 20.0, [](double, Scene&) {}, [](const OperatorOutput& o) {
     return o.activity == Activity::press;
   });
@@ -115,11 +142,8 @@ TEST(OperatorModel, ReachesInOneSmoothMoveHoversStillAndDescendsSlowlyNearContac
 
 TEST(OperatorModel, WithoutFeelThePressAimFollowsTheSeenPegDown) {
   const Participant p = expert();
-  OperatorModel m(p, 11);
   Scene scene;
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.translation() = scene.grip;
-  m.reset(T);
+  OperatorModel m = started(p, 11, scene);
   // Once pressed, the peg goes in at 2 mm/s (the floor under it recedes from the mouth).
   double pressed_at = -1, now = 0;
   const auto s = run(
@@ -144,6 +168,170 @@ TEST(OperatorModel, WithoutFeelThePressAimFollowsTheSeenPegDown) {
   }
   EXPECT_GT(checked, 1000);
   EXPECT_LT(s.back().peg.z(), -0.012) << "the peg went in with the aim";
+}
+
+// One model for every method: the same person in a scene that renders the contact
+// (bilateral, shared) and in one that does not (unilateral) is the same hand until the
+// contact makes the scenes differ; then only what the hand feels decides that it presses
+// by feel in one and by sight in the other.
+TEST(OperatorModel, TheMethodReachesTheModelOnlyThroughWhatTheHandFeels) {
+  Scene rendered, free;
+  OperatorModel a = started(expert(), 3, rendered);
+  OperatorModel b = started(expert(), 3, free);
+  auto never = [](const OperatorOutput&) { return false; };
+  const auto sa = run(a, rendered, true, 15.0, [](double, Scene&) {}, never);
+  const auto sb = run(b, free, false, 15.0, [](double, Scene&) {}, never);
+  ASSERT_EQ(sa.size(), sb.size());
+  size_t differ = 0;
+  while (differ < sa.size() && sa[differ].grip == sb[differ].grip) {
+    ASSERT_EQ(sa[differ].out.wrench_H, sb[differ].out.wrench_H) << "t " << sa[differ].t;
+    ASSERT_EQ(sa[differ].activity, sb[differ].activity);
+    ++differ;
+  }
+  ASSERT_LT(differ, sa.size()) << "the contact made the scenes differ";
+  EXPECT_GT(sa[differ].t, 2.0) << "not before the reach and descent";
+  EXPECT_LT(sa[differ].peg.z(), 1e-4) << "they differ where the peg meets the surface";
+  EXPECT_TRUE(sa.back().out.presses_by_feel) << "contact rendered: pressing by feel";
+  EXPECT_FALSE(sb.back().out.presses_by_feel) << "nothing rendered: pressing by sight";
+}
+
+// The reflex: a felt push well above the intended one (here the leader is thrown 40 mm up by
+// what it renders) eases the push off one reflex latency later (50-100 ms), not before.
+TEST(OperatorModel, AFeltSpikeIsEasedOffOneReflexLatencyLater) {
+  const Participant p = expert();
+  Scene scene;
+  OperatorModel m = started(p, 5, scene);
+  double pressed_at = -1, now = 0, spike_at = -1;
+  const auto s = run(
+      m, scene, true, 20.0,
+      [&](double t, Scene& sc) {
+        now = t;
+        if (pressed_at > 0 && t > pressed_at + 0.6 && spike_at < 0) {
+          spike_at = t;
+          sc.floor_z = 0.04;
+        }
+      },
+      [&](const OperatorOutput& o) {
+        if (o.activity == Activity::press && pressed_at < 0) pressed_at = now;
+        return spike_at > 0 && now > spike_at + 0.3;
+      });
+  ASSERT_GT(spike_at, 0.0);
+  auto push_at = [&](double t) {
+    for (const auto& x : s) {
+      if (x.t >= t) return -x.out.felt_force_H.z();
+    }
+    return 0.0;
+  };
+  const double intended = p.push_force_n;
+  EXPECT_GT(push_at(spike_at + p.reflex_latency_s - 0.01), 2.0 * intended) << "no reaction before the latency";
+  EXPECT_LT(push_at(spike_at + p.reflex_latency_s + 0.03), 1.6 * intended) << "eased off after it";
+  EXPECT_GT(m.reflexes(), 0);
+  for (const auto& x : s) {
+    EXPECT_LE(x.out.felt_force_H.norm(), p.max_hand_force_n + 1e-9);
+  }
+}
+
+// Stall detection: a peg blocked in the bore makes the person react within their patience
+// (plus the depth filter's lag); one that keeps going in slowly does not.
+TEST(OperatorModel, AStallIsDetectedOnABlockedPegNotOnSlowProgress) {
+  const Participant p = expert();
+  for (const double rate : {0.0, 0.0008}) {
+    Scene scene;
+    OperatorModel m = started(p, 9, scene);
+    double pressed_at = -1, now = 0;
+    const auto s = run(
+        m, scene, true, 30.0,
+        [&](double t, Scene& sc) {
+          now = t;
+          // In the bore at once: 2 mm down, then in at `rate` m/s.
+          sc.floor_z = pressed_at < 0 ? 0.0 : -0.002 - rate * (t - pressed_at);
+        },
+        [&](const OperatorOutput& o) {
+          if (o.activity == Activity::press && pressed_at < 0) pressed_at = now;
+          return pressed_at > 0 && (o.activity != Activity::press || now > pressed_at + 8.0);
+        });
+    ASSERT_GT(pressed_at, 0.0);
+    if (rate == 0.0) {
+      double stopped = -1;  // the peg at the bore's floor
+      for (const auto& x : s) {
+        if (stopped < 0 && x.peg.z() < -0.002 + 1e-6) stopped = x.t;
+      }
+      ASSERT_GT(stopped, 0.0);
+      EXPECT_NE(s.back().activity, Activity::press) << "blocked: a reaction";
+      // The patience, after the view's delay and the depth filter's settling to within the
+      // progress step (0.3 mm of a 2 mm step: about two 0.3 s time constants).
+      EXPECT_LT(s.back().t - stopped, p.patience_s + p.reaction_delay_s + 0.7);
+      EXPECT_GT(s.back().t - stopped, p.patience_s);
+    } else {
+      EXPECT_EQ(s.back().activity, Activity::press) << "slow progress (0.8 mm/s) is progress";
+    }
+  }
+}
+
+// Finding the hole: a biased eye lines the peg up 0.5 mm beside a bore that captures within
+// 0.3 mm; the light-contact spiral around the believed centre (out to 2.5 sd of the level's
+// bias) reaches it, the grip's drop is felt as a catch, and the peg goes in from there.
+TEST(OperatorModel, TheSearchFindsAHoleBesideTheBelievedCentreAndRelocalises) {
+  Participant p = expert();
+  p.lateral_bias_m = 0.3e-3;  // 2.5 sd = 0.75 mm
+  Scene scene;
+  scene.bore_r = 0.3e-3;
+  scene.seen_bias = Eigen::Vector3d(0.5e-3, 0.0, 0.0);  // centred in view = 0.5 mm off the hole
+  OperatorModel m = started(p, 13, scene);
+  std::vector<Activity> seq;
+  const auto s = run(m, scene, true, 40.0, [](double, Scene&) {}, [&](const OperatorOutput& o) {
+    if (seq.empty() || seq.back() != o.activity) seq.push_back(o.activity);
+    return scene.peg().z() < -0.005;
+  });
+  ASSERT_LT(s.back().peg.z(), -0.005) << "the peg went in";
+  EXPECT_NE(std::find(seq.begin(), seq.end(), Activity::search), seq.end()) << "after searching";
+  // The spiral stays around the believed centre (where the peg is seen centred, 0.5 mm beside
+  // the hole), within its radius plus the bore's capture.
+  for (const auto& x : s) {
+    if (x.activity == Activity::search) {
+      EXPECT_LT((x.peg.head<2>() + scene.seen_bias.head<2>()).norm(), 0.9e-3);
+    }
+  }
+}
+
+// Tilt and slide, the second search: the peg is tilted toward the believed centre (its edge
+// there the low one), slid across it, and straightened.
+TEST(OperatorModel, TheSecondSearchTiltsAndSlidesThenStraightens) {
+  Participant p = expert();
+  Scene scene;  // no bore: nothing to find
+  OperatorModel m = started(p, 17, scene);
+  std::vector<Activity> seq;
+  double max_tilt_torque = 0;
+  const auto s = run(m, scene, true, 40.0, [](double, Scene&) {}, [&](const OperatorOutput& o) {
+    if (seq.empty() || seq.back() != o.activity) seq.push_back(o.activity);
+    if (o.activity == Activity::slide) max_tilt_torque = std::max(max_tilt_torque, o.wrench_H.segment<2>(3).norm());
+    return seq.size() > 1 && seq[seq.size() - 2] == Activity::slide;
+  });
+  ASSERT_GE(seq.size(), 2u);
+  const auto search = std::find(seq.begin(), seq.end(), Activity::search);
+  const auto slide = std::find(seq.begin(), seq.end(), Activity::slide);
+  ASSERT_NE(slide, seq.end()) << "a tilt and slide";
+  EXPECT_LT(search, slide) << "after a spiral";
+  // The grip here does not tilt, so the hand's torque shows the tilt it holds: the wrist's
+  // stiffness times about 3 deg, and none once straightened.
+  EXPECT_NEAR(max_tilt_torque, p.hand_rot_stiffness * 0.05, 0.2 * p.hand_rot_stiffness * 0.05);
+  EXPECT_LT(s.back().out.wrench_H.segment<2>(3).norm(), 0.1 * p.hand_rot_stiffness * 0.05);
+}
+
+// Yaw: a rectangular peg seen turned 5 deg from the hole is turned back before the descent,
+// to within two pixels' motion of its corners.
+TEST(OperatorModel, ARotationAboutTheToolAxisIsSeenAndTurnedOut) {
+  const double corner = 0.0215;  // task D: 35 x 25 mm
+  const double deadband = 0.58e-3 / corner;
+  Scene scene;
+  scene.part_has_yaw = true;
+  scene.yaw = 5.0 * std::numbers::pi / 180.0;
+  OperatorModel m = started(expert(), 19, scene, corner);
+  const auto s = run(m, scene, true, 20.0, [](double, Scene&) {}, [](const OperatorOutput& o) {
+    return o.activity == Activity::descend;
+  });
+  ASSERT_EQ(s.back().activity, Activity::descend);
+  EXPECT_LT(std::abs(scene.yaw), 2.0 * deadband) << scene.yaw * 180 / std::numbers::pi << " deg";
 }
 
 }  // namespace

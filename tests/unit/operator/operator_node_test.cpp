@@ -58,13 +58,13 @@ class FakeWorld final : public runtime::Component {
   dds::Writer<sa_msg_RobotState> leader_;
 };
 
-std::vector<std::array<double, 6>> hand_wrenches(bool perturb, const std::string& mode = "shared") {
+std::vector<std::array<double, 6>> hand_wrenches(bool perturb, const std::string& extra_params = "") {
   catalog::register_all_components();
   runtime::ComponentRegistry::instance().add({"fake_world", "test", [] { return std::make_unique<FakeWorld>(); }});
   const std::string text = "name: t\nexecutor: lockstep\ndomain: " + std::to_string(test::unique_domain()) +
                            "\nprocesses:\n  - name: p\n    components:\n"
                            "      - {type: fake_world, params: {perturb: " + std::string(perturb ? "true" : "false") +
-                           "}}\n      - {type: operator, params: {task: C, level: novice, seed: 5, mode: " + mode + "}}\n";
+                           "}}\n      - {type: operator, params: {task: C, level: novice, seed: 5" + extra_params + "}}\n";
   runtime::HostOptions o;
   o.install_signal_handlers = false;
   runtime::ProcessHost host(runtime::parse_deployment(text, "t.yaml"), "", o);
@@ -95,17 +95,16 @@ TEST(OperatorNode, GroundTruthBeyondThePegPoseDoesNotReachTheOperator) {
 }
 
 // One model for every method (SPEC §5): the person, their strategy and their parameters are the
-// same; the method reaches them only through what they perceive. Bilateral and shared differ in
-// what the follower does, which reaches the operator through the leader's motion (the rendered
-// force); unilateral in that no force is rendered, so contact is seen, not felt. Here the peg
-// is in free space and the leader still: nothing to feel, so all three are the same hand.
-TEST(OperatorNode, TheMethodReachesTheOperatorOnlyThroughWhatTheHandFeels) {
-  const auto bilateral = hand_wrenches(false, "bilateral");
-  const auto shared = hand_wrenches(false, "shared");
-  const auto unilateral = hand_wrenches(false, "unilateral");
-  ASSERT_GT(bilateral.size(), 2000u);
-  EXPECT_EQ(bilateral, shared);
-  EXPECT_EQ(bilateral, unilateral);
+// same; the method reaches them only through what they perceive (the model's own test drives
+// it with and without rendered contact). The operator component is not even told the method:
+// a deployment that tries is refused, naming the key.
+TEST(OperatorNode, IsNotToldTheMethod) {
+  try {
+    hand_wrenches(false, ", mode: unilateral");
+    FAIL() << "an operator told the method was configured";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("mode"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -44,6 +44,36 @@ TEST(Perception, BiasAcrossTrialsAndNoiseAcrossFramesHaveTheConfiguredSpread) {
   EXPECT_GT(bias_depth, 2 * bias_lat) << "depth is seen worse than lateral position";
 }
 
+// A rotation about the tool axis is seen as the corners' motion: bias and noise in angle are
+// the lateral ones over the corner radius; a round part shows none.
+TEST(Perception, ARotationIsSeenAsItsCornersWithTheLateralErrorThere) {
+  Participant p;
+  p.lateral_bias_m = 0.3e-3;
+  p.lateral_noise_m = 0.1e-3;
+  p.reaction_delay_s = 0.0;
+  const double radius = 0.02;
+  Perception per(p, 11, radius);
+  double sb = 0, sn = 0;
+  const int trials = 2000, frames = 20;
+  for (int k = 0; k < trials; ++k) {
+    per.reset();
+    double first = 0;
+    for (int f = 0; f < frames; ++f) {
+      const Percept& s = per.update(f / 30.0 + 1e-6, Eigen::Vector3d::Zero(), Eigen::Vector2d::Zero(), 0.05);
+      if (f == 0) first = s.yaw - 0.05;
+      sn += (s.yaw - 0.05 - first) * (s.yaw - 0.05 - first);
+    }
+    sb += first * first;
+  }
+  // The first frame's error is bias + noise; frame-to-frame differences carry the noise twice.
+  const double sd_first = std::sqrt(sb / trials), sd_diff = std::sqrt(sn / (trials * (frames - 1.0)));
+  const double bias = 0.3e-3 / radius, noise = 0.1e-3 / radius;
+  EXPECT_NEAR(sd_first, std::hypot(bias, noise), 0.1 * bias);
+  EXPECT_NEAR(sd_diff, std::sqrt(2.0) * noise, 0.1 * noise);
+  Perception round(p, 11);
+  EXPECT_EQ(round.update(0.0, Eigen::Vector3d::Zero(), Eigen::Vector2d::Zero(), 0.05).yaw, 0.0);
+}
+
 TEST(Perception, SeesTheSceneAsItWasOneReactionDelayAgoAtTheCameraRate) {
   Participant p;
   p.lateral_bias_m = p.depth_bias_m = p.lateral_noise_m = p.depth_noise_m = 0.0;

@@ -126,6 +126,7 @@ struct Report {
   const std::map<std::string, Stats>& by_tm;
   const std::map<std::string, Stats>& by_lm;
   const std::map<std::string, Stats>& by_m;
+  const std::map<std::string, Stats>& by_mtl;
   const std::set<std::string>& tasks;
   const std::vector<std::string>& method_order;  // in their natural order
   const std::vector<std::string>& level_order;
@@ -279,6 +280,47 @@ struct Report {
   }
 
   // Failure reasons per task and method: one column per reason string found in trials.csv.
+  // What a person's behaviour meets at a real bench (issue 16), measured here as evidence
+  // about the model; they are checks, not targets (no parameter is set from them).
+  void sanity() {
+    md << "## Sanity checks of the simulated people\n\nChecks that people's behaviour meets; measured, not "
+          "tuned to. t_entire medians count failures as the time limit (as SPEC §5); the median over successful "
+          "trials only is given beside it.\n\n";
+    header({"check", "measured", "holds"});
+    auto yes = [](bool b) { return b ? "yes" : "**no**"; };
+    int stops = 0;
+    for (const auto& r : rows) stops += r.failure_reason == "safety_stop";
+    const double stop_rate = rows.empty() ? 0.0 : static_cast<double>(stops) / static_cast<double>(rows.size());
+    md << "| safety stops ≤ 2 % of all trials | " << stops << "/" << rows.size() << " (" << num(100 * stop_rate, 1)
+       << " %) | " << yes(stop_rate <= 0.02) << " |\n";
+    auto median_success = [&](const std::string& level, const std::string& method) {
+      std::vector<double> t;
+      for (const auto& r : rows) {
+        if (r.success && r.level == level && r.method == method) t.push_back(r.t_entire_s);
+      }
+      if (t.empty()) return std::string("–");
+      std::sort(t.begin(), t.end());
+      const size_t n = t.size();
+      return num(n % 2 ? t[n / 2] : 0.5 * (t[n / 2 - 1] + t[n / 2]), 1) + " (n=" + std::to_string(n) + ")";
+    };
+    for (const auto& m : method_order) {
+      if (const auto a = by_mtl.find(m + "|A|expert"); a != by_mtl.end()) {
+        md << "| " << m << ": experts succeed on task A in ≥ 90 % | " << a->second.successes << "/" << a->second.n
+           << " (" << num(100 * a->second.success_rate, 0) << " %) | " << yes(a->second.success_rate >= 0.9) << " |\n";
+      }
+      const auto e = by_lm.find("expert|" + m), nv = by_lm.find("novice|" + m);
+      if (e == by_lm.end() || nv == by_lm.end()) continue;
+      md << "| " << m << ": experts' SR ≥ novices' − 5 points | " << num(100 * e->second.success_rate, 1) << " / "
+         << num(100 * nv->second.success_rate, 1) << " % | "
+         << yes(e->second.success_rate >= nv->second.success_rate - 0.05) << " |\n";
+      md << "| " << m << ": experts' median t_entire ≤ novices' | " << num(e->second.t_entire_median, 1) << " / "
+         << num(nv->second.t_entire_median, 1) << " s (successful only: " << median_success("expert", m) << " / "
+         << median_success("novice", m) << ") | " << yes(e->second.t_entire_median <= nv->second.t_entire_median)
+         << " |\n";
+    }
+    md << "\n";
+  }
+
   void failure_reasons() {
     std::set<std::string> reasons;
     std::map<std::string, std::map<std::string, int>> failures;  // "task|method" -> reason -> count
@@ -368,7 +410,7 @@ std::string write_report(const std::string& out_dir, const StudyConfig& config, 
 
   const std::string path = out_dir + "/report.md";
   std::ofstream md(path);
-  Report report{md, rows, limit, by_tm, by_lm, by_m, tasks, method_order, level_order};
+  Report report{md, rows, limit, by_tm, by_lm, by_m, by_mtl, tasks, method_order, level_order};
   report.intro(outcome);
   report.success_rate();
   report.stage_times();
@@ -382,6 +424,7 @@ std::string write_report(const std::string& out_dir, const StudyConfig& config, 
   }
   report.contact();
   report.failure_reasons();
+  report.sanity();
   if (plot_rc != 0) md << "(plots could not be drawn: python3-matplotlib missing?)\n";
   md << "Data: `trials.csv` (one row per trial), `summary.json` (all groups), `paired_tests.json` (paired "
         "comparisons).\n";

@@ -37,11 +37,12 @@ struct Participant {
   double push_force_n = 10.0;            // intended insertion force
   double push_force_cv = 0.10;           // force regulation: relative sd of the force held
   double unilateral_press_m = 2.0e-3;    // without feedback: how far past contact the hand goes
+  double max_hand_force_n = 40.0;        // the most the hand pushes with (its force saturates here)
+  double reflex_latency_s = 0.075;       // felt force spike or sudden give -> easing off
   // Strategy.
   double patience_s = 1.5;               // not advancing this long: react
   double hand_wiggle_nm = 0.3;           // rocking torque when wiggling by hand
   double realign_gain = 0.6;             // fraction of the orientation error removed when realigning
-  double search_radius_m = 0.4e-3;       // lateral search when the hole is not found
 };
 
 // Draws a participant of `level` (seeded): each parameter from its level's distribution.
