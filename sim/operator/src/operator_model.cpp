@@ -21,12 +21,15 @@ constexpr double kSpeedBaseline = 0.3;    // s between the frames the seen speed
 constexpr double kSeenInBore = 1.0e-3;    // m of seen depth: the peg is in, stop steering it
 constexpr double kContactFelt = 1.5;      // N pressing that counts as "I touched something"
 constexpr double kResistFelt = 0.3;       // N: or this much, with the grip held still ...
-constexpr double kStillGrip = 1.0e-3;     // m/s: ... slower than this
+constexpr double kStillGrip = 1.0e-3;     // m/s: ... slower than this ...
+constexpr double kResistFor = 0.3;        // s: ... for this long
 constexpr double kProgress = 0.3e-3;      // m of (filtered) seen depth gain that counts as progress
 constexpr double kDepthFilterS = 0.3;     // s, the eye's smoothing of the seen depth
 constexpr double kSearchTime = 2.5;       // s of circling
 constexpr double kSearchForce = 2.0;      // N, light contact while feeling for the edge (1-3 N)
 constexpr double kSearchSigmas = 2.5;     // search radius in sd of the level's lateral bias
+constexpr double kSearchGain = 10.0;      // 1/s: how fast the hand takes up the grip's lag on a search path
+constexpr double kSearchLateral = 3.0;    // N: the most it pushes sideways while searching
 constexpr double kBackOff = 1.5e-3;       // m, lift before straightening (1-2 mm)
 constexpr double kLiftTime = 0.4;         // s of backing off before looking at the tilt
 constexpr double kReinsertTime = 0.4;     // s of re-entering after straightening
@@ -95,6 +98,7 @@ void OperatorModel::reset(const Eigen::Isometry3d& H_T_L) {
   orient_fix_.setZero();
   slide_tilt_.setZero();
   feels_contact_ = false;
+  resisted_since_ = -1.0;
   aim_seen_xy_.setZero();
   searches_ = 0;
   reflexes_ = 0;
@@ -155,11 +159,21 @@ void OperatorModel::step(const OperatorInput& in, double dt, OperatorOutput& out
   // Force feedback is learnt, not told: near the surface, feeling it push back (a felt push,
   // or a lighter one that holds the grip still: without force feedback the grip goes where
   // the hand aims and the push fades).
-  const bool resisted = felt_push > kContactFelt || (felt_push > kResistFelt && in.v_L.head<3>().norm() < kStillGrip);
+  // The lighter push must hold for kResistFor: a by-sight aim that jumps with each noisy frame
+  // gives short pushes a free leader follows within tens of ms.
+  if (felt_push > kResistFelt && in.v_L.head<3>().norm() < kStillGrip) {
+    if (resisted_since_ < 0) resisted_since_ = t;
+  } else {
+    resisted_since_ = -1.0;
+  }
+  const bool resisted = felt_push > kContactFelt || (resisted_since_ >= 0 && t - resisted_since_ >= kResistFor);
   if (activity_ != Activity::approach && resisted && (!in.seen.valid || seen_height(in) < kSlowBelow)) {
     feels_contact_ = true;
   }
-  const bool seen_in_bore = in.seen.valid && seen_depth > kSeenInBore;
+  // In the bore as far as the eye can tell: below the mouth and lined up with the hole (a peg
+  // seen millimetres beside it is not in, whatever a biased depth says).
+  const bool seen_in_bore = in.seen.valid && seen_depth > kSeenInBore &&
+                            (in.seen.offset_H.head<2>() - aim_seen_xy_).norm() < kLinedUp;
   const Tick k{in, dt, t, x_L, seen_depth, felt_push, force, seen_in_bore};
 
   if (activity_ != Activity::approach && activity_ != Activity::descend) relax_yaw(k);
@@ -430,6 +444,17 @@ void OperatorModel::relocalise(const Tick& k) noexcept {
   if (k.in.seen.valid) aim_seen_xy_ = k.in.seen.offset_H.head<2>();
 }
 
+// Moving the peg along a search path in light contact: the hand pushes the grip toward the
+// path's point until it moves (integrating the grip's own lag, felt in the hand), so friction
+// on the surface does not hold it while the intended position circles; the sideways push
+// stays light (at most kSearchLateral).
+void OperatorModel::steer_grip(const Tick& k, const Eigen::Vector2d& goal) noexcept {
+  x_h_.head<2>() += kSearchGain * (goal - k.x_L.head<2>()) * k.dt;
+  const Eigen::Vector2d lead = x_h_.head<2>() - k.x_L.head<2>();
+  const double max_lead = kSearchLateral / p_.hand_stiffness;
+  if (lead.norm() > max_lead) x_h_.head<2>() = k.x_L.head<2>() + lead * (max_lead / lead.norm());
+}
+
 // A spiral around the believed centre, out to a few sd of one's own visual bias,
 // pressing lightly so the peg slides and drops into the edge when it passes it.
 void OperatorModel::step_search(const Tick& k) noexcept {
@@ -437,7 +462,7 @@ void OperatorModel::step_search(const Tick& k) noexcept {
   const double r = std::max(kPixel, kSearchSigmas * p_.lateral_bias_m) * std::min(1.0, s / kSearchTime);
   const double w = 2 * kPi * 0.8;
   const Eigen::Vector2d goal = search_center_ + r * Eigen::Vector2d(std::cos(w * s), std::sin(w * s));
-  x_h_.head<2>() += (goal - x_h_.head<2>()) * std::min(1.0, 10.0 * k.dt);
+  steer_grip(k, goal);
   press_with(k, std::min(kSearchForce, k.force));
   if (caught(k)) {
     relocalise(k);
@@ -469,7 +494,7 @@ void OperatorModel::step_slide(const Tick& k) noexcept {
     const Eigen::Vector2d from = search_center_ - reach * slide_dir_;
     const double travel = std::min(2.0 * reach, kSlideSpeed * (k.t - slide_t0_));
     const Eigen::Vector2d goal = from + travel * slide_dir_;
-    x_h_.head<2>() += (goal - x_h_.head<2>()) * std::min(1.0, 10.0 * k.dt);
+    steer_grip(k, goal);
     if (caught(k)) {
       relocalise(k);
       caught_at_ = k.t;
@@ -492,7 +517,10 @@ void OperatorModel::step_slide(const Tick& k) noexcept {
 void OperatorModel::step_realign(const Tick& k) noexcept {
   const double s = k.t - entered_at_;
   if (s < k.dt * 1.5) {
-    realign_z_ = k.x_L.z() + kBackOff;
+    // Lift the peg 1-2 mm: by feel the grip is where the peg is; by sight the grip presses a
+    // margin below the seen peg, so the lift is from the seen peg (else the peg stays pressed).
+    const double from = feels_contact_ || !k.in.seen.valid ? k.x_L.z() : std::max(k.x_L.z(), seen_height(k.in));
+    realign_z_ = from + kBackOff;
     straightened_at_ = -1.0;
     push_gain_ = std::max(0.5, push_gain_ * kReinsertGain);
   }

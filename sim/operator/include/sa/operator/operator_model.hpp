@@ -90,6 +90,7 @@ class OperatorModel {
   void begin_search(const Tick& k) noexcept;
   bool caught(const Tick& k) const noexcept;
   void relocalise(const Tick& k) noexcept;
+  void steer_grip(const Tick& k, const Eigen::Vector2d& goal) noexcept;
   void step_search(const Tick& k) noexcept;
   void step_slide(const Tick& k) noexcept;
   void reflex(const Tick& k) noexcept;
@@ -113,6 +114,7 @@ class OperatorModel {
   double yaw_h_ = 0.0;                              // intended grip yaw about z_H
   double yaw_deadband_ = 0.03;                      // rad: a pixel's motion of the corners
   bool feels_contact_ = false;                      // contact has been felt (force is rendered)
+  double resisted_since_ = -1.0;                    // a light push has held the grip still since
   double force_noise_ = 0.0;                        // OU force-regulation error (relative)
   double push_gain_ = 1.0;                          // grows when pushing harder
   double contact_grip_z_ = 0.0;                     // grip height when contact was seen/felt
