@@ -380,7 +380,6 @@ void OperatorModel::step_descend(const Tick& k) noexcept {
   const bool stalled = t - stall_since_ > 0.4 && t - entered_at_ > 0.6;
   const bool seen_contact = in.seen.valid && (seen_height(in) < 0.3e-3 || stalled);
   if (feels_contact_ || seen_contact) {
-    contact_grip_z_ = k.x_L.z();
     best_depth_ = k.seen_depth;
     enter(Activity::press, t);
   }

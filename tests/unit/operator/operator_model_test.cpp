@@ -99,6 +99,25 @@ OperatorModel started(const Participant& p, uint64_t seed, const Scene& scene, d
   return m;
 }
 
+// Runs from the start until the press begins, then with the floor at `floor(s)` (s: seconds
+// since the press began) until `stop(o, s)`; `pressed_at` receives when the press began.
+template <class Floor, class Stop>
+std::vector<Sample> run_pressing(OperatorModel& m, Scene& scene, bool feels, double t_end, double& pressed_at,
+                                 Floor&& floor, Stop&& stop) {
+  pressed_at = -1;
+  double now = 0;
+  return run(
+      m, scene, feels, t_end,
+      [&](double t, Scene& sc) {
+        now = t;
+        sc.floor_z = pressed_at < 0 ? 0.0 : floor(t - pressed_at);
+      },
+      [&](const OperatorOutput& o) {
+        if (o.activity == Activity::press && pressed_at < 0) pressed_at = now;
+        return pressed_at > 0 && stop(o, now - pressed_at);
+      });
+}
+
 TEST(OperatorModel, ReachesInOneSmoothMoveHoversStillAndDescendsSlowlyNearContact) {
   Scene scene;
   OperatorModel m = started(expert(), 7, scene);
@@ -145,17 +164,10 @@ TEST(OperatorModel, WithoutFeelThePressAimFollowsTheSeenPegDown) {
   Scene scene;
   OperatorModel m = started(p, 11, scene);
   // Once pressed, the peg goes in at 2 mm/s (the floor under it recedes from the mouth).
-  double pressed_at = -1, now = 0;
-  const auto s = run(
-      m, scene, false, 25.0,
-      [&](double t, Scene& sc) {
-        now = t;
-        sc.floor_z = pressed_at < 0 ? 0.0 : -0.002 * (t - pressed_at);
-      },
-      [&](const OperatorOutput& o) {
-        if (o.activity == Activity::press && pressed_at < 0) pressed_at = now;
-        return pressed_at > 0 && now > pressed_at + 8.0;
-      });
+  double pressed_at = -1;
+  const auto s = run_pressing(
+      m, scene, false, 25.0, pressed_at, [](double since) { return -0.002 * since; },
+      [](const OperatorOutput&, double since) { return since > 8.0; });
   ASSERT_GT(pressed_at, 0.0) << "contact seen";
   // The aim stays a margin below the seen peg (unilateral_press_m at the intended force),
   // however deep the peg has gone: 16 mm after 8 s.
@@ -238,18 +250,11 @@ TEST(OperatorModel, AStallIsDetectedOnABlockedPegNotOnSlowProgress) {
   for (const double rate : {0.0, 0.0008}) {
     Scene scene;
     OperatorModel m = started(p, 9, scene);
-    double pressed_at = -1, now = 0;
-    const auto s = run(
-        m, scene, true, 30.0,
-        [&](double t, Scene& sc) {
-          now = t;
-          // In the bore at once: 2 mm down, then in at `rate` m/s.
-          sc.floor_z = pressed_at < 0 ? 0.0 : -0.002 - rate * (t - pressed_at);
-        },
-        [&](const OperatorOutput& o) {
-          if (o.activity == Activity::press && pressed_at < 0) pressed_at = now;
-          return pressed_at > 0 && (o.activity != Activity::press || now > pressed_at + 8.0);
-        });
+    double pressed_at = -1;
+    // In the bore at once: 2 mm down, then in at `rate` m/s.
+    const auto s = run_pressing(
+        m, scene, true, 30.0, pressed_at, [&](double since) { return -0.002 - rate * since; },
+        [](const OperatorOutput& o, double since) { return o.activity != Activity::press || since > 8.0; });
     ASSERT_GT(pressed_at, 0.0);
     if (rate == 0.0) {
       double stopped = -1;  // the peg at the bore's floor

@@ -117,7 +117,6 @@ class OperatorModel {
   double resisted_since_ = -1.0;                    // a light push has held the grip still since
   double force_noise_ = 0.0;                        // OU force-regulation error (relative)
   double push_gain_ = 1.0;                          // grows when pushing harder
-  double contact_grip_z_ = 0.0;                     // grip height when contact was seen/felt
   double best_depth_ = 0.0;                         // deepest filtered seen depth
   double filtered_depth_ = -1.0;                    // seen depth, smoothed
   double still_since_ = -1.0;                       // hovering: since when the view is still
